@@ -1,0 +1,99 @@
+"""The ``fenics-rods`` command: argv, logging, and exceptions -> exit codes (0, 1, 2)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fenics-rods",
+        description="Geometrically exact Kirchhoff rods with FEniCSx (Romero & Gebhardt).",
+        epilog="Exit status: 0 converged, 1 not converged (results written), 2 bad input.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="solve a scene and write results")
+    run.add_argument("scene", help="scene file (TOML)")
+    run.add_argument("--out", help="output folder (overrides [output] dir)")
+    run.add_argument("-v", "--verbose", action="store_true", help="log every load step")
+    check = sub.add_parser("check", help="validate a scene and print the model it would solve")
+    check.add_argument("scene", help="scene file (TOML)")
+    return parser
+
+
+class _RankZero(logging.Filter):
+    def __init__(self, rank: int) -> None:
+        super().__init__()
+        self.rank = rank
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return self.rank == 0
+
+
+def _setup_logging(rank: int, verbose: bool) -> None:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("fenics-rods: %(message)s"))
+    handler.addFilter(_RankZero(rank))
+    root = logging.getLogger("fenics_rods")
+    root.handlers[:] = [handler]
+    root.setLevel(logging.INFO if verbose else logging.WARNING)
+
+
+def _out_dir(scene, override: str | None) -> Path:
+    from fenics_rods.errors import SceneError
+
+    raw = override if override is not None else scene.output.dir
+    key = "--out" if override is not None else "output.dir"
+    out = Path(raw) if raw is not None else Path("out") / Path(scene.source).stem
+    if out.exists() and not out.is_dir():
+        raise SceneError(key, f"must be a folder, but {str(out)!r} is a file")
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``fenics-rods``; returns the exit status."""
+    args = _parser().parse_args(argv)
+    from mpi4py import MPI
+
+    from fenics_rods.errors import SceneError
+    from fenics_rods.scene import load_scene
+
+    comm = MPI.COMM_WORLD
+    _setup_logging(comm.rank, getattr(args, "verbose", False))
+    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    try:
+        scene = load_scene(args.scene)
+        if args.command == "check":
+            from fenics_rods.runner import model_report
+
+            say(json.dumps({"scene": scene.describe(), "model": model_report(scene)}, indent=2))
+            return EXIT_OK
+        out = _out_dir(scene, args.out)
+    except SceneError as err:
+        say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    from fenics_rods.runner import run
+
+    result = run(scene, out, comm)
+    s = result.summary
+    tip = s["tip"]["position"]
+    say(
+        f"{'converged' if result.converged else 'NOT CONVERGED'}: {s['model']['principle']} "
+        f"principle, {s['model']['dofs']} DOFs, {s['newton_iterations']} Newton iterations, "
+        f"tip at ({tip[0]:.9g}, {tip[1]:.9g}, {tip[2]:.9g}); results in {out}/"
+    )
+    if not result.converged:
+        say(f"fenics-rods: {s['message']}", file=sys.stderr)
+    return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,180 @@
+"""The one place that knows the centreline element: cubic Hermite in arc length, written in UFL.
+
+DOLFINx 0.11's basix Hermite element maps its slope DOFs with the identity, so it is C1 in the
+arc length only on uniform, consistently oriented meshes, and ``interpolate`` into it corrupts
+the slope DOFs (../shared/FENICSX-NOTES.md). fenics_rods therefore stores the nodal values of
+the centreline in a blocked P1 Lagrange space and writes the cubic Hermite interpolant per cell
+in UFL, with the slope DOFs in physical units (d r / d S, S the reference arc length). The
+result is C1 in S on graded meshes with cells of either orientation, and interpolating the
+reference configuration, clamping r'(0) or applying a point load are plain P1 operations.
+
+Nodal layout of the unknown ``u`` (P1, block size 6 or 7, per vertex)::
+
+    u[0:3]  r      position of the centreline
+    u[3:6]  q      slope coordinates: r' = T q at the vertex, T a nodal rotation (below)
+    u[6]    psi    twist relative to the parallel-transported frame (four-field principle only)
+
+``T`` is a P1 tensor field equal to the identity except at clamped vertices, where its columns
+are an orthonormal basis whose first vector is the clamp direction. A clamp then fixes q[1] and
+q[2] and leaves q[0] = |r'| free: a clamp fixes the direction of r', not its length.
+
+Per cell, with xi in [0, 1] the reference coordinate from local vertex 0 to local vertex 1
+(a DG1 field, because FFCx 0.11 cannot compile ``ufl.CellCoordinate`` here) and
+h = S_1 - S_0 the signed arc length of the cell::
+
+    r(xi) = H00 r_0 + h H10 r'_0 + H01 r_1 + h H11 r'_1,      d/dS = (1/h) d/dxi.
+
+Nodal values inside a cell are recovered exactly from the P1 field f as
+f_0 = f - xi Df and f_1 = f_0 + Df, with Df = grad(f) . J the jump over the cell.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import basix.ufl
+import numpy as np
+import ufl
+from dolfinx import fem, mesh
+
+#: Index ranges of the nodal layout.
+R = slice(0, 3)
+Q = slice(3, 6)
+PSI = 6
+
+
+def block_size(with_twist: bool) -> int:
+    """Number of nodal unknowns per vertex: r (3), q (3) and optionally psi (1)."""
+    return 7 if with_twist else 6
+
+
+def nodal_space(domain: mesh.Mesh, with_twist: bool) -> fem.FunctionSpace:
+    """Blocked P1 space of the nodal unknowns (r, q[, psi])."""
+    return fem.functionspace(domain, ("Lagrange", 1, (block_size(with_twist),)))
+
+
+def scalar_space(domain: mesh.Mesh) -> fem.FunctionSpace:
+    """Scalar P1 space (arc length, twist output)."""
+    return fem.functionspace(domain, ("Lagrange", 1))
+
+
+def vector_space(domain: mesh.Mesh) -> fem.FunctionSpace:
+    """P1 space of 3-vectors (position, displacement, director output)."""
+    return fem.functionspace(domain, ("Lagrange", 1, (3,)))
+
+
+def rotation_space(domain: mesh.Mesh) -> fem.FunctionSpace:
+    """P1 space of 3x3 tensors holding the nodal slope bases T."""
+    return fem.functionspace(domain, ("Lagrange", 1, (3, 3)))
+
+
+def reference_coordinate(domain: mesh.Mesh) -> fem.Function:
+    """DG1 field equal to 0 at each cell's local vertex 0 and 1 at its local vertex 1."""
+    element = basix.ufl.element("DG", domain.basix_cell(), 1)
+    xi = fem.Function(fem.functionspace(domain, element), name="xi")
+    dofs = xi.function_space.dofmap.list  # (cells, 2), in the reference vertex order
+    xi.x.array[dofs[:, 0]] = 0.0
+    xi.x.array[dofs[:, 1]] = 1.0
+    return xi
+
+
+def _cell_jump(f: ufl.core.expr.Expr, domain: mesh.Mesh) -> ufl.core.expr.Expr:
+    """f_1 - f_0 over a cell for a P1 field f (exact: grad f is constant per cell)."""
+    jac = ufl.Jacobian(domain)
+    return ufl.dot(ufl.grad(f), ufl.as_vector([jac[i, 0] for i in range(3)]))
+
+
+@dataclass(frozen=True)
+class Centreline:
+    """UFL expressions of the Hermite centreline and the twist on one mesh.
+
+    Attributes:
+        r: position r(S).
+        r_s: tangent r' = dr/dS.
+        r_ss: r'' = d^2 r/dS^2.
+        psi: twist (or None without a twist field).
+        psi_s: psi' (or None).
+        r_nodal: P1 nodal position (exact at vertices; for point loads and output).
+        r_s_nodal: P1 interpolant of the nodal slopes T q (exact at vertices).
+        jacobian: dS/dx, the ratio of arc length to mesh length (1 for straight references).
+    """
+
+    r: ufl.core.expr.Expr
+    r_s: ufl.core.expr.Expr
+    r_ss: ufl.core.expr.Expr
+    psi: ufl.core.expr.Expr | None
+    psi_s: ufl.core.expr.Expr | None
+    r_nodal: ufl.core.expr.Expr
+    r_s_nodal: ufl.core.expr.Expr
+    jacobian: ufl.core.expr.Expr
+    cell_length: ufl.core.expr.Expr
+
+
+def centreline(
+    u: fem.Function, xi: fem.Function, arclength: fem.Function, basis: fem.Function
+) -> Centreline:
+    """Hermite interpolant of the nodal unknowns ``u`` in the arc length (see module docs).
+
+    Args:
+        u: nodal unknowns (r, q[, psi]) in :func:`nodal_space`.
+        xi: reference coordinate from :func:`reference_coordinate`.
+        arclength: P1 field of the reference arc length S at the vertices.
+        basis: P1 tensor field T of nodal slope bases (identity away from clamps).
+    """
+    domain = u.function_space.mesh
+    with_twist = u.ufl_shape[0] == 7
+    du = _cell_jump(u, domain)
+    u0 = u - xi * du
+    u1 = u0 + du
+    d_t = _cell_jump(basis, domain)
+    t0 = basis - xi * d_t
+    t1 = t0 + d_t
+    h = _cell_jump(arclength, domain)
+
+    def vec(w: ufl.core.expr.Expr, rng: slice) -> ufl.core.expr.Expr:
+        return ufl.as_vector([w[i] for i in range(rng.start, rng.stop)])
+
+    r0, r1 = vec(u0, R), vec(u1, R)
+    s0, s1 = t0 * vec(u0, Q), t1 * vec(u1, Q)
+    x = xi
+    h00, h10, h01, h11 = 1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, x**3 - x**2
+    d00, d10, d01, d11 = 6 * x**2 - 6 * x, 1 - 4 * x + 3 * x**2, 6 * x - 6 * x**2, 3 * x**2 - 2 * x
+    e00, e10, e01, e11 = 12 * x - 6, 6 * x - 4, 6 - 12 * x, 6 * x - 2
+
+    r = h00 * r0 + h * h10 * s0 + h01 * r1 + h * h11 * s1
+    r_s = (d00 * r0 + d01 * r1) / h + d10 * s0 + d11 * s1
+    r_ss = (e00 * r0 + e01 * r1) / h**2 + (e10 * s0 + e11 * s1) / h
+
+    jac = ufl.Jacobian(domain)
+    mesh_length = ufl.sqrt(sum(jac[i, 0] ** 2 for i in range(3)))
+    psi = u[PSI] if with_twist else None
+    psi_s = du[PSI] / h if with_twist else None
+    return Centreline(
+        r=r,
+        r_s=r_s,
+        r_ss=r_ss,
+        psi=psi,
+        psi_s=psi_s,
+        r_nodal=vec(u, R),
+        r_s_nodal=basis * vec(u, Q),
+        jacobian=abs(h) / mesh_length,
+        cell_length=abs(h),
+    )
+
+
+def vertex_blocks(space: fem.FunctionSpace, vertices: np.ndarray) -> np.ndarray:
+    """Block (node) indices of a P1 space at the given local vertex indices."""
+    return fem.locate_dofs_topological(space, 0, vertices)
+
+
+def set_nodal(
+    u: fem.Function, r: np.ndarray, slope_coords: np.ndarray, psi: np.ndarray | None = None
+) -> None:
+    """Write nodal values per P1 node: r (n, 3), q (n, 3), psi (n,), node order of ``u``."""
+    bs = u.function_space.dofmap.index_map_bs
+    values = u.x.array.reshape(-1, bs)
+    values[:, R] = r
+    values[:, Q] = slope_coords
+    if psi is not None:
+        values[:, PSI] = psi
+    u.x.scatter_forward()

@@ -1,0 +1,28 @@
+"""The small contract between a discretised model and the solvers (no principle, no scene)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    import ufl
+    from dolfinx import fem
+
+
+class StaticModel(Protocol):
+    """What a static solver needs of a model, whatever its variational principle.
+
+    The residual is the first variation of the model's functional (plus the virtual work of
+    non-potential loads), the Jacobian its exact linearisation; both are UFL forms in ``u``.
+    """
+
+    u: fem.Function
+    residual: ufl.Form
+    jacobian: ufl.Form
+    bcs: list[fem.DirichletBC]
+    form_compiler_options: dict
+    jit_options: dict
+
+    def set_load_factor(self, load_factor: float) -> None:
+        """Scale the loads and move the prescribed ends to ``load_factor`` in [0, 1]."""
+        ...

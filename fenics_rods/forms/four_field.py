@@ -1,0 +1,70 @@
+"""The four-field (r, psi) principle for transversely isotropic rods, statics (Section 5.1).
+
+V = int Ubar(eps, |K|, tau) dS - int (nbar . r + mbar psi) dS - ntilde . r(L) - mtilde psi(L)
+(eq-ti-v) with eps = r'.d - 1, |K| = |d'|, tau = psi', d = r'/|r'| (eq-ti-strains) on the
+configuration space eq-ti-q. Its stationarity conditions are eq-ti-equilibrium; here they come
+from ``ufl.derivative`` of V, and the Jacobian from differentiating once more.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+from fenics_rods import kinematics, materials
+from fenics_rods.elements import Centreline
+
+Expr = ufl.core.expr.Expr
+
+#: Quadrature degree of the reduced axial rule: 2 Gauss points per cell.
+REDUCED_AXIAL_DEGREE = 3
+
+
+@dataclass(frozen=True)
+class Quadrature:
+    """Integration rules: ``degree`` for everything but the reduced axial part."""
+
+    degree: int = 8
+    axial: str = "reduced"  # "reduced" | "full"
+    stabilisation: float = 0.1
+
+
+def stored_energy(
+    line: Centreline,
+    section: materials.TransverselyIsotropic,
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+) -> ufl.Form:
+    """int Ubar dS with Ubar = 1/2 EA eps^2 + 1/2 EI |K|^2 + 1/2 GJ tau^2 (eq-ti-energy).
+
+    Axial locking. A cubic Hermite centreline cannot keep |r'| = 1 along a curved cell, so at
+    large EA L^2/EI the axial energy of full integration locks the bending response. With
+    ``axial = "reduced"`` the axial energy is integrated with 2 Gauss points, which in the
+    linearised (straight) case equals replacing eps by its cell-wise linear L2 projection
+    Pi eps. Alone, that rule has a zero-energy mode: r' = const + c P2(xi) e_axial (P2 the
+    Legendre polynomial of degree 2, zero at both Gauss points), with r unchanged at the
+    vertices -- a clamp does not fix |r'|, so nothing else stops it. It is controlled by
+    keeping a fraction beta of the full integral,
+
+        1/2 EA [ (1 - beta) int_2pt eps^2 + beta int eps^2 ],   beta = min(1, c EI/(EA h^2)),
+
+    i.e. 1/2 EA (Pi eps)^2 + 1/2 beta EA (eps - Pi eps)^2: the spurious mode gets the
+    stiffness c EI/h^3 of a bending mode of the cell, and the locking part of the axial
+    strain (the high-order remainder eps - Pi eps) costs only beta EA, vanishing as h -> 0.
+    Thick cells (EA h^2 < c EI) are integrated fully.
+    """
+    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    jac = line.jacobian
+    eps = kinematics.axial_strain(line.r_s)
+    k2 = kinematics.curvature_squared(line.r_s, line.r_ss)
+    density = materials.bending_energy(k2, section.EI)
+    if line.psi_s is not None:
+        density = density + materials.torsion_energy(line.psi_s, section.GJ)
+    axial = materials.axial_energy(eps, section.EA)
+    if quadrature.axial == "full":
+        return (density + axial) * jac * dx
+    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
+    h = line.cell_length
+    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
+    return (density + beta * axial) * jac * dx + (1 - beta) * axial * jac * dx2

@@ -1,0 +1,24 @@
+"""Independent reference solutions (numpy/scipy only) used to verify the finite element code."""
+
+from __future__ import annotations
+
+from fenics_rods.references.closed_forms import (
+    axial_pull_tip,
+    elastica_inextensible,
+    end_torque_twist,
+    helix_under_end_moment,
+    rollup_centreline,
+    rollup_tip,
+)
+from fenics_rods.references.elastica import ElasticaSolution, extensible_elastica
+
+__all__ = [
+    "ElasticaSolution",
+    "axial_pull_tip",
+    "elastica_inextensible",
+    "end_torque_twist",
+    "extensible_elastica",
+    "helix_under_end_moment",
+    "rollup_centreline",
+    "rollup_tip",
+]

@@ -1,0 +1,186 @@
+"""Nonlinear statics: PETSc SNES Newton over load steps, with automatic step cutting.
+
+The solver sees only the :class:`~fenics_rods.forms.contract.StaticModel` contract.
+
+Defaults chosen by measurement on the elastica (../shared/FENICSX-NOTES.md): Newton with the
+``basic`` line search (full steps) converged from the straight state in one load step, while
+``bt``, ``cp`` and ``newtontr`` stalled on the huge axial residual of the first step. The
+residual floor of this fourth-order problem grows with the element count (1e-9 at 64 cells,
+1e-5 at 1024), so convergence is also accepted on a small Newton step (``snes_stol``); PETSc's
+default divergence test (residual growth by 1e4) stops the first step from the straight state,
+so it is lifted (``-1`` would read as "default" in PETSc 3.25).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from dolfinx import fem
+from dolfinx.fem.petsc import NonlinearProblem
+from petsc4py import PETSc
+
+from fenics_rods.errors import ConvergenceError
+from fenics_rods.forms.contract import StaticModel
+
+log = logging.getLogger(__name__)
+
+PREFIX = "rods_statics_"
+
+
+def default_options(comm_size: int) -> dict[str, str | int | float]:
+    """SNES/KSP options of the static solver (overridable from a scene's [solver] table)."""
+    return {
+        "snes_type": "newtonls",
+        "snes_linesearch_type": "basic",
+        "snes_rtol": 1e-10,
+        "snes_atol": 1e-12,
+        "snes_stol": 1e-12,
+        "snes_max_it": 30,
+        "snes_divergence_tolerance": 1e30,
+        "ksp_type": "preonly",
+        "pc_type": "lu",
+        # PETSc's own LU is the fastest on one rank; it is sequential, so MUMPS in parallel.
+        "pc_factor_mat_solver_type": "petsc" if comm_size == 1 else "mumps",
+    }
+
+
+@dataclass
+class StepRecord:
+    """One accepted load step."""
+
+    load_factor: float
+    iterations: int
+    residual_norm: float
+    reason: str
+    observed: dict = field(default_factory=dict)
+
+
+@dataclass
+class StaticResult:
+    """The outcome of a load path."""
+
+    converged: bool
+    steps: list[StepRecord]
+    newton_iterations: int
+    rejected_steps: int
+    jit_time: float
+    solve_time: float
+    message: str = ""
+
+
+_REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
+
+
+class StaticSolver:
+    """Load-stepping Newton solver for a :class:`StaticModel`.
+
+    Args:
+        model: the discretised model.
+        petsc_options: options under the prefix ``rods_statics_``; they override the defaults.
+    """
+
+    def __init__(self, model: StaticModel, petsc_options: dict | None = None) -> None:
+        self.model = model
+        comm = model.u.function_space.mesh.comm
+        options = default_options(comm.size)
+        options.update(petsc_options or {})
+        self.options = options
+        t0 = time.perf_counter()
+        self.problem = NonlinearProblem(
+            model.residual,
+            model.u,
+            bcs=model.bcs,
+            J=model.jacobian,
+            petsc_options_prefix=PREFIX,
+            petsc_options=options,
+            form_compiler_options=model.form_compiler_options,
+            jit_options=model.jit_options,
+        )
+        self.jit_time = time.perf_counter() - t0
+        self.snes = self.problem.solver
+
+    def _solve_at(self, load_factor: float) -> tuple[bool, int, float, str]:
+        model = self.model
+        model.set_load_factor(load_factor)
+        for bc in model.bcs:  # start from an iterate that satisfies the prescribed values
+            bc.set(model.u.x.array)
+        model.u.x.scatter_forward()
+        self.problem.solve()
+        reason = self.snes.getConvergedReason()
+        its = self.snes.getIterationNumber()
+        fnorm = self.snes.getFunctionNorm()
+        ok = reason > 0 and np.isfinite(fnorm) and np.all(np.isfinite(model.u.x.array))
+        return bool(ok), its, float(fnorm), _REASONS.get(reason, str(reason))
+
+    def solve(
+        self,
+        load_steps: int,
+        max_step_cuts: int = 10,
+        observe: Callable[[], dict] | None = None,
+        on_step: Callable[[StepRecord], None] | None = None,
+    ) -> StaticResult:
+        """Follow the load factor from 0 to 1 in ``load_steps`` equal steps.
+
+        A step that does not converge is halved (at most ``max_step_cuts`` times in a row)
+        from the last converged state. Only converged states are recorded.
+        """
+        u = self.model.u
+        steps: list[StepRecord] = []
+        total_its, rejected, cuts = 0, 0, 0
+        lam, dlam = 0.0, 1.0 / load_steps
+        t0 = time.perf_counter()
+        message = ""
+        while lam < 1.0 - 1e-14:
+            target = min(1.0, lam + dlam)
+            saved = u.x.array.copy()
+            ok, its, fnorm, reason = self._solve_at(target)
+            total_its += its
+            if ok:
+                lam, cuts = target, 0
+                rec = StepRecord(target, its, fnorm, reason, observe() if observe else {})
+                steps.append(rec)
+                log.info("load factor %.6g: %d Newton iterations (%s)", target, its, reason)
+                if on_step is not None:
+                    on_step(rec)
+                continue
+            rejected += 1
+            u.x.array[:] = saved
+            u.x.scatter_forward()
+            self.model.set_load_factor(lam)
+            if cuts >= max_step_cuts:
+                message = (
+                    f"Newton did not converge at load factor {target:.6g} ({reason}) after "
+                    f"{cuts} step cuts; last converged load factor {lam:.6g}. Use more "
+                    "analysis.load_steps, or check the scene for an instability."
+                )
+                log.warning(message)
+                break
+            cuts += 1
+            dlam *= 0.5
+            log.info("load factor %.6g did not converge (%s): halving the step", target, reason)
+        solve_time = time.perf_counter() - t0
+        converged = lam >= 1.0 - 1e-14
+        return StaticResult(
+            converged, steps, total_its, rejected, self.jit_time, solve_time, message
+        )
+
+    def destroy(self) -> None:
+        """Release the PETSc objects (collective: call on every rank)."""
+        self.problem.solver.destroy()
+        self.problem.A.destroy()
+        self.problem.b.destroy()
+        self.problem.x.destroy()
+
+
+def require_converged(result: StaticResult) -> StaticResult:
+    """Raise :class:`ConvergenceError` unless the whole load path converged."""
+    if not result.converged:
+        raise ConvergenceError(result.message or "the static solve did not converge")
+    return result
+
+
+__all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options", "fem"]

@@ -1,0 +1,148 @@
+"""Tests of the off-screen PNG rendering of rod centrelines."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fenics_rods.errors import SceneError
+from fenics_rods.render import RenderDependencyError, _tube_radius, render_rod
+
+WHITE = np.array([255, 255, 255])
+
+
+def _helix(n: int = 200) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n)
+    return np.c_[0.2 * np.cos(6 * np.pi * t), 0.2 * np.sin(6 * np.pi * t), t]
+
+
+def _circle(n: int = 101) -> np.ndarray:
+    """A rod of length 1 rolled into a closed circle: first and last points coincide."""
+    theta = np.linspace(0.0, 2.0 * np.pi, n)
+    r = 1.0 / (2.0 * np.pi)
+    pts = np.c_[r * np.sin(theta), r * (1.0 - np.cos(theta)), np.zeros(n)]
+    pts[-1] = pts[0]
+    return pts
+
+
+def _straight(n: int = 50) -> np.ndarray:
+    return np.c_[np.linspace(0.0, 1.0, n), np.zeros(n), np.zeros(n)]
+
+
+def _planar(n: int = 80) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n)
+    return np.c_[0.5 * np.sin(2.0 * t), 0.5 * (1.0 - np.cos(2.0 * t)), np.zeros(n)]
+
+
+def _read_rgb(path: Path) -> np.ndarray:
+    """Read a PNG back as an (height, width, 3) uint8 array, row 0 at the top."""
+    pv = pytest.importorskip("pyvista")
+    image = pv.read(path)
+    width, height, _ = image.dimensions
+    data = np.asarray(image.point_data.active_scalars)
+    # VTK images start at the bottom-left corner.
+    return data.reshape(height, width, -1)[::-1, :, :3]
+
+
+def _assert_rod_visible(rgb: np.ndarray) -> None:
+    """The picture is not blank and the rod fills a good part of it."""
+    height, width, _ = rgb.shape
+    differs = np.any(rgb != WHITE, axis=2)
+    assert differs.mean() > 0.01
+    distinct = np.unique(rgb.reshape(-1, 3), axis=0).shape[0]
+    assert distinct > 20
+    # Left of the scalar bar and outside the axes widget (bottom-left corner) only the
+    # rod, its reference and the title are drawn.
+    rod = differs.copy()
+    rod[:, int(0.85 * width) :] = False
+    rod[int(0.75 * height) :, : int(0.2 * width)] = False
+    rod[: int(0.1 * height), :] = False  # title
+    assert rod.mean() > 0.01
+    rows, cols = np.nonzero(rod)
+    span = max((rows.max() - rows.min()) / height, (cols.max() - cols.min()) / width)
+    assert span > 0.4, "the rod looks tiny"
+
+
+CASES = {
+    "helix": {"points": _helix(), "reference": _straight(), "title": "helix"},
+    "closed-circle": {"points": _circle(), "radius": 1e-3, "title": "rolled up"},
+    "straight-twist": {"points": _straight(), "twist": np.linspace(0.0, 3.0, 50)},
+    "planar-zero-twist": {
+        "points": _planar(),
+        "reference": _straight(),
+        "twist": np.zeros(80),
+        "window_size": (640, 480),
+    },
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_render_writes_visible_png(case: str, tmp_path: Path) -> None:
+    pytest.importorskip("pyvista")
+    kwargs = dict(CASES[case])
+    points = kwargs.pop("points")
+    window_size = kwargs.get("window_size", (1200, 800))
+    target = tmp_path / "nested" / "dir" / f"{case}.png"
+
+    out = render_rod(points, target, **kwargs)
+
+    assert isinstance(out, Path)
+    assert out == target.resolve()
+    assert out.is_file()
+    rgb = _read_rgb(out)
+    assert rgb.shape[:2] == (window_size[1], window_size[0])
+    _assert_rod_visible(rgb)
+
+
+def test_render_accepts_repeated_points_and_str_path(tmp_path: Path) -> None:
+    pytest.importorskip("pyvista")
+    pts = _helix(60)
+    pts = np.insert(pts, 30, pts[30], axis=0)  # a zero-length segment
+    out = render_rod(pts, str(tmp_path / "repeated.png"), twist=np.linspace(-1.0, 1.0, 61))
+    _assert_rod_visible(_read_rgb(out))
+
+
+def test_tube_radius_is_clamped_for_visibility() -> None:
+    assert _tube_radius(None, 1.0, 1.0) == pytest.approx(0.02)
+    assert _tube_radius(1e-3, 1.0, 1.0) == pytest.approx(0.006)
+    assert _tube_radius(1.0, 1.0, 1.0) == pytest.approx(0.05)
+    assert _tube_radius(0.01, 1.0, 1.0) == pytest.approx(0.01)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "key"),
+    [
+        ({"points": np.zeros((5, 2))}, "points"),
+        ({"points": np.zeros((1, 3))}, "points"),
+        ({"points": np.full((4, 3), np.nan)}, "points"),
+        ({"points": np.zeros((4, 3))}, "points"),
+        ({"points": _straight(), "reference": np.zeros(3)}, "reference"),
+        ({"points": _straight(), "twist": np.zeros(3)}, "twist"),
+        ({"points": _straight(), "radius": -1.0}, "radius"),
+        ({"points": _straight(), "window_size": (0, 10)}, "window_size"),
+        ({"points": _straight(), "window_size": (10.5, 10)}, "window_size"),
+        ({"points": _straight(), "path": "rod.jpg"}, "path"),
+    ],
+)
+def test_bad_input_raises_scene_error(kwargs: dict, key: str, tmp_path: Path) -> None:
+    kwargs = dict(kwargs)
+    path = tmp_path / kwargs.pop("path", "rod.png")
+    with pytest.raises(SceneError) as info:
+        render_rod(kwargs.pop("points"), path, **kwargs)
+    assert info.value.key == key
+    assert isinstance(info.value, ValueError)
+    assert not path.exists()
+
+
+def test_missing_pyvista_raises_import_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "pyvista", None)  # makes `import pyvista` fail
+    target = tmp_path / "sub" / "rod.png"
+    with pytest.raises(ImportError, match=r"pip install fenics_rods\[render\]") as info:
+        render_rod(_straight(), target)
+    assert isinstance(info.value, RenderDependencyError)
+    assert not target.parent.exists()
