@@ -10,12 +10,14 @@ reference configuration, clamping r'(0) or applying a point load are plain P1 op
 
 Nodal layout of the unknown ``u`` (P1, block size 6 or 7, per vertex)::
 
-    u[0:3]  r      position of the centreline
+    u[0:3]  rho    position coordinates: r = Q rho, Q a constant frame (below)
     u[3:6]  q      slope coordinates: r' = T q at the vertex, T a nodal rotation (below)
     u[6]    psi    twist relative to the parallel-transported frame (four-field principle only)
 
-``T`` is a P1 tensor field equal to the identity except at clamped vertices, where its columns
-are an orthonormal basis whose first vector is the clamp direction. A clamp then fixes q[1] and
+``Q`` is a constant rotation, the identity unless the rod is held in a plane: then its third
+column is the plane normal n, and rho[2] = n.r and q[2] = n.r' are fixed. ``T`` is a P1 tensor
+field equal to Q except at clamped vertices, where its columns are an orthonormal basis whose
+first vector is the clamp direction (and third, in a plane, n). A clamp then fixes q[1] and
 q[2] and leaves q[0] = |r'| free: a clamp fixes the direction of r', not its length.
 
 Per cell, with xi in [0, 1] the reference coordinate from local vertex 0 to local vertex 1
@@ -111,7 +113,11 @@ class Centreline:
 
 
 def centreline(
-    u: fem.Function, xi: fem.Function, arclength: fem.Function, basis: fem.Function
+    u: fem.Function,
+    xi: fem.Function,
+    arclength: fem.Function,
+    basis: fem.Function,
+    frame: fem.Constant,
 ) -> Centreline:
     """Hermite interpolant of the nodal unknowns ``u`` in the arc length (see module docs).
 
@@ -119,7 +125,8 @@ def centreline(
         u: nodal unknowns (r, q[, psi]) in :func:`nodal_space`.
         xi: reference coordinate from :func:`reference_coordinate`.
         arclength: P1 field of the reference arc length S at the vertices.
-        basis: P1 tensor field T of nodal slope bases (identity away from clamps).
+        basis: P1 tensor field T of nodal slope bases (Q away from clamps).
+        frame: constant rotation Q of the position coordinates.
     """
     domain = u.function_space.mesh
     with_twist = u.ufl_shape[0] == 7
@@ -134,7 +141,7 @@ def centreline(
     def vec(w: ufl.core.expr.Expr, rng: slice) -> ufl.core.expr.Expr:
         return ufl.as_vector([w[i] for i in range(rng.start, rng.stop)])
 
-    r0, r1 = vec(u0, R), vec(u1, R)
+    r0, r1 = frame * vec(u0, R), frame * vec(u1, R)
     s0, s1 = t0 * vec(u0, Q), t1 * vec(u1, Q)
     x = xi
     h00, h10, h01, h11 = 1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, x**3 - x**2
@@ -155,7 +162,7 @@ def centreline(
         r_ss=r_ss,
         psi=psi,
         psi_s=psi_s,
-        r_nodal=vec(u, R),
+        r_nodal=frame * vec(u, R),
         r_s_nodal=basis * vec(u, Q),
         jacobian=abs(h) / mesh_length,
         cell_length=abs(h),
@@ -170,7 +177,7 @@ def vertex_blocks(space: fem.FunctionSpace, vertices: np.ndarray) -> np.ndarray:
 def set_nodal(
     u: fem.Function, r: np.ndarray, slope_coords: np.ndarray, psi: np.ndarray | None = None
 ) -> None:
-    """Write nodal values per P1 node: r (n, 3), q (n, 3), psi (n,), node order of ``u``."""
+    """Write nodal values per P1 node: rho (n, 3), q (n, 3), psi (n,), node order of ``u``."""
     bs = u.function_space.dofmap.index_map_bs
     values = u.x.array.reshape(-1, bs)
     values[:, R] = r

@@ -40,9 +40,11 @@ class LoadSpec(Protocol):
     value: tuple[float, float, float] | float
 
 
-def orthonormal_basis(a: np.ndarray) -> np.ndarray:
-    """A rotation matrix whose first column is the unit vector a."""
+def orthonormal_basis(a: np.ndarray, normal: np.ndarray | None = None) -> np.ndarray:
+    """A rotation matrix whose first column is the unit vector a (and third ``normal``)."""
     a = a / np.linalg.norm(a)
+    if normal is not None:
+        return np.column_stack([a, np.cross(normal, a), normal])
     helper = np.eye(3)[np.argmin(np.abs(a))]
     b = np.cross(a, helper)
     b /= np.linalg.norm(b)
@@ -89,6 +91,8 @@ class FourFieldStatics:
         with_twist: whether psi is a field (torsion effects asked for).
         quadrature: integration rules and the axial treatment.
         mass_per_length: rho A, for gravity loads.
+        plane_normal: if given, the centreline is held in the plane through the reference
+            with this normal (the motion normal to it is constrained).
     """
 
     principle = "four-field"
@@ -104,6 +108,7 @@ class FourFieldStatics:
         with_twist: bool,
         quadrature: four_field.Quadrature,
         mass_per_length: float | None = None,
+        plane_normal: np.ndarray | None = None,
     ) -> None:
         self.rod = rod
         domain = rod.mesh
@@ -111,8 +116,15 @@ class FourFieldStatics:
         self.space = elements.nodal_space(domain, with_twist)
         self.u = fem.Function(self.space, name="u")
         self.xi = elements.reference_coordinate(domain)
+        self.plane_normal = None if plane_normal is None else np.asarray(plane_normal, float)
+        d0 = rod.curve.tangent(np.array([0.0]))[0]
+        self.frame_matrix = (
+            np.eye(3) if plane_normal is None else orthonormal_basis(d0, self.plane_normal)
+        )
+        self.frame = fem.Constant(domain, self.frame_matrix)
         self.basis = fem.Function(elements.rotation_space(domain), name="T")
-        self._set_identity_basis()
+        self.basis.x.array.reshape(-1, 9)[:] = self.frame_matrix.ravel()
+        self.basis.x.scatter_forward()
         self.load_factor = fem.Constant(domain, default_scalar_type(0.0))
         consts = {k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))}
         if with_twist:
@@ -127,9 +139,11 @@ class FourFieldStatics:
         self.bcs: list[fem.DirichletBC] = []
         for support in supports:
             self._add_support(support)
+        if self.plane_normal is not None:
+            self._hold_in_plane()
         self._set_reference()
 
-        self.line = elements.centreline(self.u, self.xi, rod.arclength, self.basis)
+        self.line = elements.centreline(self.u, self.xi, rod.arclength, self.basis, self.frame)
         energy = four_field.stored_energy(self.line, section, domain, quadrature)
         v = ufl.TestFunction(self.space)
         self.energy = energy
@@ -154,11 +168,6 @@ class FourFieldStatics:
         return imap.size_global * self.space.dofmap.index_map_bs
 
     # -- set-up ------------------------------------------------------------------------
-    def _set_identity_basis(self) -> None:
-        values = self.basis.x.array.reshape(-1, 9)
-        values[:] = np.eye(3).ravel()
-        self.basis.x.scatter_forward()
-
     def _end_blocks(self, end: str) -> np.ndarray:
         verts = self.rod.end_vertices(_TAGS[end])
         return elements.vertex_blocks(self.space, verts)
@@ -174,8 +183,9 @@ class FourFieldStatics:
         domain = self.rod.mesh
         sub = self.space.sub
         consts = []
-        for i in range(3):
-            c = fem.Constant(domain, default_scalar_type(p0[i]))
+        rho0 = self.frame_matrix.T @ p0
+        for i in range(3 if self.plane_normal is None else 2):  # rho[2] is held by the plane
+            c = fem.Constant(domain, default_scalar_type(rho0[i]))
             dofs = fem.locate_dofs_topological(sub(i), 0, self.rod.end_vertices(_TAGS[end]))
             self.bcs.append(fem.dirichletbc(c, dofs, sub(i)))
             consts.append(c)
@@ -202,6 +212,15 @@ class FourFieldStatics:
             goal_twist=float(support.twist or 0.0),
         )
 
+    def _hold_in_plane(self) -> None:
+        """rho[2] = n.r0 and q[2] = n.r' = 0 at every vertex."""
+        domain, sub = self.rod.mesh, self.space.sub
+        verts = np.arange(domain.topology.index_map(0).size_local + domain.topology.index_map(0).num_ghosts, dtype=np.int32)
+        offset = float(self.plane_normal @ self.rod.end_points[0])
+        for i, value in ((2, offset), (5, 0.0)):
+            dofs = fem.locate_dofs_topological(sub(i), 0, verts)
+            self.bcs.append(fem.dirichletbc(default_scalar_type(value), dofs, sub(i)))
+
     def _set_reference(self) -> None:
         """u = reference configuration: r = r0(S), r' = r0'(S), psi = 0, exactly at vertices."""
         s = self.rod.arclength.x.array
@@ -215,7 +234,8 @@ class FourFieldStatics:
         self._apply_targets(0.0)
         basis = self.basis.x.array.reshape(-1, 3, 3)
         q0 = np.einsum("nji,nj->ni", basis, t0)  # q = T^T r0'
-        elements.set_nodal(self.u, r0, q0, np.zeros(s.size) if self.with_twist else None)
+        rho0 = r0 @ self.frame_matrix  # rho = Q^T r0
+        elements.set_nodal(self.u, rho0, q0, np.zeros(s.size) if self.with_twist else None)
 
     def _external_work(self, load_specs: list[LoadSpec], v: ufl.Argument, degree: int) -> ufl.Form:
         domain = self.rod.mesh
@@ -258,14 +278,14 @@ class FourFieldStatics:
         basis = self.basis.x.array.reshape(-1, 3, 3)
         for tgt in self._targets.values():
             goal = tgt.start_position if tgt.goal_position is None else tgt.goal_position
-            p = tgt.start_position + lam * (goal - tgt.start_position)
-            for c, val in zip(tgt.position_constants, p, strict=True):
+            p = self.frame_matrix.T @ (tgt.start_position + lam * (goal - tgt.start_position))
+            for c, val in zip(tgt.position_constants, p, strict=False):
                 c.value = val
             if tgt.blocks.size:
                 d = tgt.start_direction
                 if tgt.goal_direction is not None:
                     d = rotate_towards(tgt.start_direction, tgt.goal_direction, lam)
-                basis[tgt.blocks] = orthonormal_basis(d)
+                basis[tgt.blocks] = orthonormal_basis(d, self.plane_normal)
             if tgt.twist_constant is not None:
                 tgt.twist_constant.value = lam * tgt.goal_twist
         self.basis.x.scatter_forward()
@@ -290,7 +310,7 @@ class FourFieldStatics:
             vals[-1] = 1.0
         vals = self.rod.comm.allreduce(vals, op=MPI.SUM)
         assert vals[-1] == 1.0, "exactly one rank owns each end vertex"
-        r = vals[0:3]
+        r = self.frame_matrix @ vals[0:3]
         slope = vals[bs : bs + 9].reshape(3, 3) @ vals[3:6]
         psi = float(vals[elements.PSI]) if self.with_twist else 0.0
         return {
@@ -322,4 +342,8 @@ class FourFieldStatics:
         bs = self.space.dofmap.index_map_bs
         vals = self.u.x.array.reshape(-1, bs)[:nloc]
         psi = vals[:, elements.PSI] if self.with_twist else np.zeros(nloc)
-        return {"S": self.rod.arclength.x.array[:nloc].copy(), "r": vals[:, 0:3].copy(), "psi": psi.copy()}
+        return {
+            "S": self.rod.arclength.x.array[:nloc].copy(),
+            "r": vals[:, 0:3] @ self.frame_matrix.T,
+            "psi": psi.copy(),
+        }

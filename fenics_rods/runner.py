@@ -21,22 +21,48 @@ from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
 log = logging.getLogger(__name__)
 
 
+def moment_plane_normal(scene: Scene) -> np.ndarray | None:
+    """Unit normal of the plane of a scene's dead moments (None without moments).
+
+    The four-field principle represents a dead moment exactly only for a rod that stays in
+    the plane normal to it (the scene checks that the rod and its loads lie in that plane).
+    Out of the plane, the virtual work M.(d x delta d) is not that of a dead moment and admits
+    spurious non-planar equilibria (measured: the two-circle roll-up at 128 elements left the
+    plane after many cut load steps), so the model holds the rod in the plane.
+    """
+    for load in scene.loads:
+        if load.type == "moment" and np.linalg.norm(load.value) > 0:
+            m = np.asarray(load.value, dtype=float)
+            return m / np.linalg.norm(m)
+    return None
+
+
 def model_report(scene: Scene) -> dict:
     """The model a scene asks for: principle, fields and DOF count (no DOLFINx objects)."""
     with_twist = scene.torsion_active
     fields = ["r (cubic Hermite in arc length: nodal r and r' in P1)"]
+    notes = []
     if with_twist:
         fields.append("psi (P1 Lagrange)")
     else:
-        fields_note = "no torque, twist or torsion effect: psi is not a field (twist = 0)"
+        notes.append("no torque, twist or torsion effect: psi is not a field (twist = 0)")
+    normal = moment_plane_normal(scene)
+    if normal is not None:
+        notes.append(
+            "dead moment: the rod is held in the plane normal to "
+            f"{np.round(normal, 12).tolist()}, where the four-field principle represents it"
+        )
+    bs = elements.block_size(with_twist)
+    n_vertices = scene.rod.elements + 1
     return {
         "principle": "four-field",
         "fields": fields,
-        "dofs": (scene.rod.elements + 1) * elements.block_size(with_twist),
+        "dofs": n_vertices * bs,
+        "constrained_to_plane": normal is not None,
         "elements": scene.rod.elements,
         "axial_strain": scene.discretisation.axial,
         "quadrature_degree": scene.discretisation.quadrature_degree,
-        "notes": [] if with_twist else [fields_note],
+        "notes": notes,
     }
 
 
@@ -60,6 +86,7 @@ def build_model(
         scene.torsion_active,
         quad,
         mass_per_length=rod.rhoA,
+        plane_normal=moment_plane_normal(scene),
     )
 
 

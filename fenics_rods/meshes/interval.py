@@ -98,7 +98,7 @@ def create_rod_mesh(
     s_node = s_all[domain.geometry.input_global_indices]
     arclength = fem.Function(elements.scalar_space(domain), name="S")
     v_dofs = arclength.function_space.dofmap.list
-    g_dofs = domain.geometry.dofmap
+    g_dofs = domain.geometry.dofmaps[0]
     arclength.x.array[v_dofs.ravel()] = s_node[g_dofs.ravel()]
     arclength.x.scatter_forward()
 

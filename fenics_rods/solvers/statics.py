@@ -19,7 +19,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from dolfinx import fem
 from dolfinx.fem.petsc import NonlinearProblem
 from petsc4py import PETSc
 
@@ -38,7 +37,9 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         "snes_linesearch_type": "basic",
         "snes_rtol": 1e-10,
         "snes_atol": 1e-12,
-        "snes_stol": 1e-12,
+        # Newton's error after a step of relative size 1e-9 is ~1e-18 (quadratic convergence):
+        # this step test ends the iteration at the round-off floor of the residual.
+        "snes_stol": 1e-9,
         "snes_max_it": 30,
         "snes_divergence_tolerance": 1e30,
         "ksp_type": "preonly",
@@ -125,22 +126,32 @@ class StaticSolver:
     ) -> StaticResult:
         """Follow the load factor from 0 to 1 in ``load_steps`` equal steps.
 
+        Each step starts from the secant predictor u_k + (dlam_new/dlam_old)(u_k - u_{k-1}).
         A step that does not converge is halved (at most ``max_step_cuts`` times in a row)
-        from the last converged state. Only converged states are recorded.
+        from the last converged state, and the step grows back (doubling, up to the nominal
+        1/load_steps) after steps that converge easily. Only converged states are recorded.
         """
         u = self.model.u
         steps: list[StepRecord] = []
         total_its, rejected, cuts = 0, 0, 0
-        lam, dlam = 0.0, 1.0 / load_steps
+        nominal = 1.0 / load_steps
+        lam, dlam = 0.0, nominal
+        previous: tuple[float, np.ndarray] | None = None
         t0 = time.perf_counter()
         message = ""
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
             saved = u.x.array.copy()
+            if previous is not None:
+                lam_prev, u_prev = previous
+                u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
             ok, its, fnorm, reason = self._solve_at(target)
             total_its += its
             if ok:
+                previous = (lam, saved)
                 lam, cuts = target, 0
+                if its <= 6:
+                    dlam = min(nominal, 2.0 * dlam)
                 rec = StepRecord(target, its, fnorm, reason, observe() if observe else {})
                 steps.append(rec)
                 log.info("load factor %.6g: %d Newton iterations (%s)", target, its, reason)
@@ -183,4 +194,4 @@ def require_converged(result: StaticResult) -> StaticResult:
     return result
 
 
-__all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options", "fem"]
+__all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options", "require_converged"]

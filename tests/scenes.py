@@ -1,0 +1,56 @@
+"""Scene dictionaries shared by the physics tests (parsed with fenics_rods.scene.parse_scene)."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from fenics_rods.runner import RunResult, run
+from fenics_rods.scene import parse_scene
+
+
+def cantilever(
+    elements: int = 64,
+    EA: float = 1e4,
+    EI: float = 1.0,
+    GJ: float | None = None,
+    loads: list[dict] | None = None,
+    direction: tuple[float, float, float] = (1.0, 0.0, 0.0),
+    **extra: dict,
+) -> dict:
+    """A rod of length 1 clamped at s = 0 (its end free unless ``extra`` says otherwise)."""
+    stiffness = {"EA": EA, "EI": EI} | ({"GJ": GJ} if GJ is not None else {})
+    data = {
+        "rod": {"length": 1.0, "elements": elements, "direction": list(direction)}
+        | {"stiffness": stiffness},
+        "bc": [{"end": "start", "type": "clamped"}],
+        "load": loads or [],
+    }
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(data.get(key), dict):
+            data[key] = data[key] | copy.deepcopy(value)
+        else:
+            data[key] = copy.deepcopy(value)
+    return data
+
+
+def solve(data: dict, orientation: str = "forward", **kw) -> RunResult:
+    """Parse and solve in-process; fail loudly if the solve did not converge."""
+    result = run(parse_scene(data), orientation=orientation, **kw)
+    assert result.converged, result.static.message
+    return result
+
+
+def tip(result: RunResult) -> np.ndarray:
+    """Tip position (global)."""
+    return np.array(result.summary["tip"]["position"])
+
+
+def observed_order(n: list[int], err: list[float]) -> float:
+    """Least-squares slope of log(err) against log(1/n)."""
+    return -float(np.polyfit(np.log(n), np.log(err), 1)[0])
+
+
+__all__ = ["cantilever", "math", "observed_order", "solve", "tip"]

@@ -1,0 +1,70 @@
+"""Roll-up by a dead end moment: the exact circle of radius EI/M, through full turns."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scenes import cantilever, solve, tip
+
+from fenics_rods.references import rollup_centreline, rollup_tip
+
+
+def rolled(turns_or_t: float, elements: int, steps: int, **kw) -> object:
+    t = turns_or_t
+    data = cantilever(
+        elements,
+        loads=[{"type": "moment", "end": "end", "value": [0.0, 0.0, t]}],
+        analysis={"load_steps": steps},
+        **kw,
+    )
+    return solve(data)
+
+
+@pytest.mark.parametrize(("t", "elements", "steps"), [(2 * math.pi, 64, 16), (4 * math.pi, 128, 32)])
+def test_closes_into_circles(t, elements, steps):
+    """M L/EI = 2 pi and 4 pi: tip back at the clamp with the clamp's director."""
+    result = rolled(t, elements, steps)
+    gap = np.linalg.norm(tip(result))
+    director = np.array(result.summary["tip"]["director"])
+    print(f"roll-up t = {t:.4f}, {elements} elements: |r(L) - r(0)| = {gap:.3e}")
+    assert gap <= 1e-6
+    assert np.linalg.norm(director - [1.0, 0.0, 0.0]) <= 1e-5
+    assert result.summary["model"]["constrained_to_plane"]
+
+
+def test_closure_gap_converges():
+    """One circle at 64, 128, 256 elements: measured rates 3.2 and 3.7 (reduced axial rule)."""
+    gaps = [np.linalg.norm(tip(rolled(2 * math.pi, n, 16))) for n in (64, 128, 256)]
+    rates = [math.log2(gaps[i] / gaps[i + 1]) for i in range(2)]
+    print(f"one circle: gaps {gaps}, rates {rates}")
+    assert min(rates) > 3.0
+
+
+@pytest.mark.parametrize("t", [0.7, 3.0])
+def test_arbitrary_moment_gives_circle_of_radius_EI_over_M(t):
+    """Every vertex lies on the exact arc; in a plane that is no coordinate plane."""
+    a = np.array([1.0, 2.0, 2.0]) / 3.0
+    n = np.array([2.0, -2.0, 1.0]) / 3.0  # normal to a
+    data = cantilever(
+        64,
+        direction=tuple(a),
+        loads=[{"type": "moment", "end": "end", "value": (t * n).tolist()}],
+        analysis={"load_steps": 4},
+        EA=1e6,
+    )
+    result = solve(data)
+    from fenics_rods.io import gather_centreline
+
+    nodal = gather_centreline(result.model, result.model.rod.comm)
+    b = np.cross(n, a)
+    exact = rollup_centreline(t, 1.0, 1.0, nodal["S"])
+    exact_global = exact[:, :1] * a + exact[:, 1:2] * b
+    err = np.max(np.linalg.norm(nodal["r"] - exact_global, axis=1))
+    x, y, theta = rollup_tip(t, 1.0, 1.0)
+    print(f"roll-up t = {t}: max vertex error {err:.2e}")
+    assert err <= 1e-7
+    assert np.allclose(tip(result), x * a + y * b, atol=1e-7)
+    director = np.array(result.summary["tip"]["director"])
+    assert np.allclose(director, math.cos(theta) * a + math.sin(theta) * b, atol=1e-7)
