@@ -37,8 +37,10 @@ class SeriesWriter:
     def __init__(self, model: Observable, domain, path: Path) -> None:
         self._functions: list[tuple[fem.Function, fem.Expression]] = []
         for name, expr in model.output_expressions().items():
-            space = elements.vector_space(domain) if expr.ufl_shape == (3,) else (
-                elements.scalar_space(domain)
+            space = (
+                elements.vector_space(domain)
+                if expr.ufl_shape == (3,)
+                else (elements.scalar_space(domain))
             )
             f = fem.Function(space, name=name)
             pts = space.element.interpolation_points

@@ -1,4 +1,4 @@
-"""Pure UFL kinematics of the centreline: stretch, director, strains (paper Section 3, eq-ti-strains)."""
+"""Pure UFL kinematics of the centreline: stretch, director and strains (eq-ti-strains)."""
 
 from __future__ import annotations
 

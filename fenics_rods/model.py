@@ -63,7 +63,11 @@ def rotate_towards(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
     else:
         axis = axis / sin
     phi = t * angle
-    return a * np.cos(phi) + np.cross(axis, a) * np.sin(phi) + axis * np.dot(axis, a) * (1 - np.cos(phi))
+    return (
+        a * np.cos(phi)
+        + np.cross(axis, a) * np.sin(phi)
+        + axis * np.dot(axis, a) * (1 - np.cos(phi))
+    )
 
 
 @dataclass
@@ -126,7 +130,9 @@ class FourFieldStatics:
         self.basis.x.array.reshape(-1, 9)[:] = self.frame_matrix.ravel()
         self.basis.x.scatter_forward()
         self.load_factor = fem.Constant(domain, default_scalar_type(0.0))
-        consts = {k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))}
+        consts = {
+            k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))
+        }
         if with_twist:
             consts["GJ"] = fem.Constant(domain, default_scalar_type(GJ))
         section = materials.TransverselyIsotropic(consts["EA"], consts["EI"], consts.get("GJ"))
@@ -215,7 +221,10 @@ class FourFieldStatics:
     def _hold_in_plane(self) -> None:
         """rho[2] = n.r0 and q[2] = n.r' = 0 at every vertex."""
         domain, sub = self.rod.mesh, self.space.sub
-        verts = np.arange(domain.topology.index_map(0).size_local + domain.topology.index_map(0).num_ghosts, dtype=np.int32)
+        verts = np.arange(
+            domain.topology.index_map(0).size_local + domain.topology.index_map(0).num_ghosts,
+            dtype=np.int32,
+        )
         offset = float(self.plane_normal @ self.rod.end_points[0])
         for i, value in ((2, offset), (5, 0.0)):
             dofs = fem.locate_dofs_topological(sub(i), 0, verts)

@@ -42,14 +42,16 @@ def mpirun() -> str:
     return found
 
 
-@pytest.fixture
-def run_mpi(mpirun: str, tmp_path: Path) -> Callable[..., subprocess.CompletedProcess[str]]:
+@pytest.fixture(scope="session")
+def run_mpi(
+    mpirun: str, tmp_path_factory: pytest.TempPathFactory
+) -> Callable[..., subprocess.CompletedProcess[str]]:
     """Return ``run(args, n=2, timeout=600)`` running ``mpirun -n n python *args``.
 
     The child runs in the repo root with the repo on PYTHONPATH and the venv's
     bin/ first on PATH (so MPICH's hydra finds its proxy). Output is captured as
-    text; the result is returned without checking the exit code. ``tmp_path`` is
-    exported as ``FENICS_RODS_TMP`` for scripts that need a scratch directory.
+    text; the result is returned without checking the exit code. A scratch folder is
+    exported as ``FENICS_RODS_TMP`` for scripts that need one.
     """
     env = os.environ.copy()
     pythonpath = env.get("PYTHONPATH")
@@ -60,7 +62,7 @@ def run_mpi(mpirun: str, tmp_path: Path) -> Callable[..., subprocess.CompletedPr
     env["PATH"] = os.pathsep.join([bindir, env.get("PATH", "")])
     env.setdefault("OMP_NUM_THREADS", "1")
     env.setdefault("OPENBLAS_NUM_THREADS", "1")
-    env["FENICS_RODS_TMP"] = str(tmp_path)
+    env["FENICS_RODS_TMP"] = str(tmp_path_factory.mktemp("mpi-scratch"))
 
     def run(args: list[str], n: int = 2, timeout: float = 600) -> subprocess.CompletedProcess[str]:
         cmd = [mpirun, "-n", str(n), sys.executable, *map(str, args)]

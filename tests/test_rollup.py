@@ -22,7 +22,9 @@ def rolled(turns_or_t: float, elements: int, steps: int, **kw) -> object:
     return solve(data)
 
 
-@pytest.mark.parametrize(("t", "elements", "steps"), [(2 * math.pi, 64, 16), (4 * math.pi, 128, 32)])
+@pytest.mark.parametrize(
+    ("t", "elements", "steps"), [(2 * math.pi, 64, 16), (4 * math.pi, 128, 32)]
+)
 def test_closes_into_circles(t, elements, steps):
     """M L/EI = 2 pi and 4 pi: tip back at the clamp with the clamp's director."""
     result = rolled(t, elements, steps)

@@ -16,9 +16,12 @@ A = np.array([2.0, -1.0, 2.0]) / 3.0  # a rod direction that is no coordinate ax
 def test_axial_pull_along_a_skew_axis():
     """The clamp leaves |r'| free: the tip reaches L (1 + P/EA) along the rod exactly."""
     P, EA = 30.0, 1e3
-    data = cantilever(16, EA=EA, direction=tuple(A), loads=[
-        {"type": "force", "end": "end", "value": (P * A).tolist()}
-    ])
+    data = cantilever(
+        16,
+        EA=EA,
+        direction=tuple(A),
+        loads=[{"type": "force", "end": "end", "value": (P * A).tolist()}],
+    )
     result = solve(data)
     assert np.allclose(tip(result), axial_pull_tip(P, 1.0, EA) * A, rtol=0, atol=1e-12)
     assert result.summary["tip"]["director"] == pytest.approx(A.tolist(), abs=1e-12)

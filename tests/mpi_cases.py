@@ -1,0 +1,99 @@
+"""Cases run both in-process (serial) and under ``mpirun -n 2`` by tests/test_mpi.py.
+
+Run as a script, it solves every case on COMM_WORLD and writes their results as JSON (rank 0)
+to the path given as its argument.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scenes import cantilever
+
+import fenics_rods  # noqa: F401  (loads the wheel's MPI before dolfinx)
+from fenics_rods.io import gather_centreline
+from fenics_rods.runner import build_model, run
+from fenics_rods.scene import parse_scene
+
+CASES = {
+    "elastica": (
+        cantilever(64, loads=[{"type": "force", "end": "end", "value": [0, 5.0, 0]}]),
+        "forward",
+    ),
+    "graded_flipped": (
+        cantilever(
+            64,
+            EA=1e8,
+            loads=[{"type": "force", "end": "end", "value": [0, 10.0, 0]}],
+            rod={"grading": 16.0},
+        ),
+        "alternate",
+    ),
+    "rollup": (
+        cantilever(
+            64,
+            loads=[{"type": "moment", "end": "end", "value": [0, 0, 2 * math.pi]}],
+            analysis={"load_steps": 16},
+        ),
+        "forward",
+    ),
+    "torque_and_force": (
+        cantilever(
+            32,
+            GJ=0.7,
+            direction=(0.0, 0.6, 0.8),
+            loads=[
+                {"type": "torque", "end": "end", "value": 0.4},
+                {"type": "distributed_force", "value": [1.0, 0.5, -0.2]},
+            ],
+        ),
+        "reversed",
+    ),
+}
+
+
+def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
+    data, orientation = CASES[name]
+    result = run(parse_scene(data), comm=comm, orientation=orientation)
+    nodal = gather_centreline(result.model, comm)
+    out = {
+        "converged": result.converged,
+        "tip": result.summary["tip"],
+        "iterations": result.summary["newton_iterations"],
+        "vertices": None if nodal is None else nodal["r"].tolist(),
+    }
+    return out
+
+
+def exterior_facets(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """Global counts of exterior facets of a rod mesh: by topology and by a ds integral."""
+    from dolfinx import mesh as dmesh
+
+    model = build_model(parse_scene(cantilever(16)), comm)
+    domain = model.rod.mesh
+    topo = domain.topology
+    topo.create_connectivity(0, 1)
+    facets = dmesh.exterior_facet_indices(topo)
+    owned = int(np.sum(facets < topo.index_map(0).size_local))
+    one = fem.assemble_scalar(fem.form(fem.Constant(domain, 1.0) * ufl.ds(domain=domain)))
+    return {
+        "topological": comm.allreduce(owned, op=MPI.SUM),
+        "ds_measure": comm.allreduce(one, op=MPI.SUM),
+        "tagged_ends": comm.allreduce(int(model.rod.ends.indices.size > 0), op=MPI.SUM),
+    }
+
+
+if __name__ == "__main__":
+    results = {name: solve_case(name) for name in CASES}
+    results["exterior_facets"] = exterior_facets()
+    results["mpi_size"] = MPI.COMM_WORLD.size
+    if MPI.COMM_WORLD.rank == 0:
+        with open(sys.argv[1], "w") as fh:
+            json.dump(results, fh)

@@ -1,0 +1,134 @@
+"""The fenics-rods command: results files, exit codes, bad input, nothing overwritten."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fenics_rods.references import extensible_elastica
+
+REPO = Path(__file__).resolve().parent.parent
+DEMO = REPO / "demos" / "elastica.toml"
+
+
+def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "fenics_rods", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def test_run_writes_results(tmp_path):
+    out = tmp_path / "demo"
+    proc = cli("run", str(DEMO), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is True
+    assert summary["model"] == summary["model"] | {"principle": "four-field", "dofs": 65 * 6}
+    for key in ("newton_iterations", "load_steps", "wall_time_s", "mpi_size", "versions"):
+        assert key in summary
+    assert set(summary["wall_time_s"]) == {"total", "jit", "solve"}
+    ref = extensible_elastica(5.0, 1e4)
+    tip = summary["tip"]["position"]
+    assert math.hypot(tip[0] - ref.x_tip, tip[1] - ref.y_tip) <= 1e-6
+    rows = list(csv.DictReader((out / "history.csv").open()))
+    assert len(rows) == len(summary["load_steps"]) >= 1
+    assert float(rows[-1]["load_factor"]) == 1.0
+    xdmf = (out / "rod.xdmf").read_text()
+    for name in ("position", "displacement", "director", "twist"):
+        assert f'Name="{name}"' in xdmf
+    assert (out / "rod.h5").stat().st_size > 0
+    assert not list(out.glob(".fenics-rods-partial-*"))
+
+
+def test_picture_is_written_and_not_blank(tmp_path):
+    pv = pytest.importorskip("pyvista")
+    out = tmp_path / "pic"
+    assert cli("run", str(DEMO), "--out", str(out)).returncode == 0
+    image = pv.read(str(out / "rod.png"))
+    pixels = np.asarray(image.point_data.active_scalars)[:, :3].astype(int)
+    not_white = np.any(pixels < 250, axis=1).mean()
+    assert image.dimensions[0] >= 400
+    assert not_white > 0.02
+    assert len(np.unique(pixels, axis=0)) > 50
+
+
+def test_check_prints_the_model_and_writes_nothing(tmp_path):
+    proc = cli("check", str(DEMO), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)
+    assert report["model"]["principle"] == "four-field"
+    assert report["model"]["dofs"] == 65 * 6
+    assert list(tmp_path.iterdir()) == []
+
+
+BAD = {
+    "unknown key": ("[rod]\nlength = 1.0\nelements = 4\ncolour = 'red'\n", "rod.colour"),
+    "wrong type": ("[rod]\nlength = 'long'\nelements = 4\n", "rod.length"),
+    "negative length": ("[rod]\nlength = -1.0\nelements = 4\n", "rod.length"),
+    "zero elements": ("[rod]\nlength = 1.0\nelements = 0\n", "rod.elements"),
+}
+GOOD_ROD = "[rod]\nlength = 1.0\nelements = 4\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+BAD |= {
+    "rigid-body mode": (GOOD_ROD + "[[bc]]\nend = 'start'\ntype = 'pinned'\n", "bc"),
+    "moment out of plane": (
+        GOOD_ROD
+        + "[[bc]]\nend = 'start'\ntype = 'clamped'\n"
+        + "[[load]]\ntype = 'moment'\nend = 'end'\nvalue = [2.0, 1.0, 4.0]\n",
+        "load[0].value",
+    ),
+    "toml syntax": ("[rod\nlength = 1\n", "TOML"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD) + ["unreadable file"])
+def test_bad_input_exits_2_and_touches_nothing(tmp_path, case):
+    out = tmp_path / "results"
+    out.mkdir()
+    keep = out / "summary.json"
+    keep.write_text("earlier results")
+    if case == "unreadable file":
+        scene, key = tmp_path / "missing.toml", "missing.toml"
+    else:
+        text, key = BAD[case]
+        scene = tmp_path / "scene.toml"
+        scene.write_text(text)
+    proc = cli("run", str(scene), "--out", str(out))
+    assert proc.returncode == 2
+    assert key in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) <= 3
+    assert keep.read_text() == "earlier results"
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+
+
+def test_not_converged_exits_1_and_says_so(tmp_path):
+    scene = tmp_path / "hard.toml"
+    text = DEMO.read_text().replace("value = [0.0, 5.0, 0.0]", "value = [0.0, 50.0, 0.0]")
+    scene.write_text(text + "max_step_cuts = 0\n[solver]\nsnes_max_it = 2\n")
+    out = tmp_path / "hard"
+    proc = cli("run", str(scene), "--out", str(out))
+    assert proc.returncode == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is False
+    assert "did not converge" in summary["message"]
+    assert "NOT CONVERGED" in proc.stdout
+
+
+def test_successful_run_keeps_unrelated_files(tmp_path):
+    out = tmp_path / "mixed"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    assert cli("run", str(DEMO), "--out", str(out)).returncode == 0
+    assert (out / "notes.txt").read_text() == "mine"
