@@ -43,6 +43,9 @@ AXIAL = ("reduced", "full")
 ANALYSES = ("static",)
 PLANNED_ANALYSES = ("dynamic", "modal")
 QUADRATURE_DEGREES = (2, 30)
+#: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
+#: exact for the quadratic energy of a straight cell; UFL's own estimate (~134) costs 6x.
+DEFAULT_QUADRATURE_DEGREE = 4
 
 #: Saint-Venant torsion constant of a square of side a, divided by a^4.
 SQUARE_TORSION = 0.140577014955
@@ -663,7 +666,7 @@ def _parse_discretisation(value: object) -> Discretisation:
     axial = _choice(table.get("axial", "reduced"), "discretisation.axial", AXIAL)
     lo, hi = QUADRATURE_DEGREES
     degree = _integer(
-        table.get("quadrature_degree", 8),
+        table.get("quadrature_degree", DEFAULT_QUADRATURE_DEGREE),
         "discretisation.quadrature_degree",
         f"an integer in [{lo}, {hi}]",
         lambda n: lo <= n <= hi,

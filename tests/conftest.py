@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+import fenics_rods  # noqa: F401  (the DOLFINx wheel must load its MPI before dolfinx)
+
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 REPO_ROOT = Path(__file__).resolve().parent.parent

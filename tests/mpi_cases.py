@@ -11,12 +11,9 @@ import math
 import sys
 
 import numpy as np
-import ufl
-from dolfinx import fem
 from mpi4py import MPI
-from scenes import cantilever
+from scenes import cantilever  # imports fenics_rods, which loads the wheel's MPI first
 
-import fenics_rods  # noqa: F401  (loads the wheel's MPI before dolfinx)
 from fenics_rods.io import gather_centreline
 from fenics_rods.runner import build_model, run
 from fenics_rods.scene import parse_scene
@@ -74,6 +71,8 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
 
 def exterior_facets(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Global counts of exterior facets of a rod mesh: by topology and by a ds integral."""
+    import ufl
+    from dolfinx import fem
     from dolfinx import mesh as dmesh
 
     model = build_model(parse_scene(cantilever(16)), comm)

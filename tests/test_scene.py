@@ -88,7 +88,7 @@ def test_minimal_scene_defaults() -> None:
         10,
     )
     assert scene.discretisation.axial == "reduced"
-    assert scene.discretisation.quadrature_degree == 8
+    assert scene.discretisation.quadrature_degree == 4
     assert (scene.output.dir, scene.output.xdmf, scene.output.png) == (None, True, True)
     assert dict(scene.solver_options) == {} and scene.petsc_options == {}
     assert scene.source == "<dict>"

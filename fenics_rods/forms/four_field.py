@@ -25,7 +25,7 @@ REDUCED_AXIAL_DEGREE = 3
 class Quadrature:
     """Integration rules: ``degree`` for everything but the reduced axial part."""
 
-    degree: int = 8
+    degree: int = 4
     axial: str = "reduced"  # "reduced" | "full"
     stabilisation: float = 0.1
 

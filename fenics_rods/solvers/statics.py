@@ -44,9 +44,11 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         "snes_divergence_tolerance": 1e30,
         "ksp_type": "preonly",
         "pc_type": "lu",
-        # PETSc's own LU is the fastest on one rank; it is sequential, so MUMPS in parallel.
+        # PETSc's own LU is the fastest on one rank (with RCM ordering: half the time of the
+        # default nested dissection on this banded matrix); it is sequential, so MUMPS in
+        # parallel.
         "pc_factor_mat_solver_type": "petsc" if comm_size == 1 else "mumps",
-    }
+    } | ({"pc_factor_mat_ordering_type": "rcm"} if comm_size == 1 else {})
 
 
 @dataclass
@@ -103,6 +105,7 @@ class StaticSolver:
         )
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
+        self.predictor = True
 
     def _solve_at(self, load_factor: float) -> tuple[bool, int, float, str]:
         model = self.model
@@ -142,7 +145,7 @@ class StaticSolver:
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
             saved = u.x.array.copy()
-            if previous is not None:
+            if previous is not None and self.predictor:
                 lam_prev, u_prev = previous
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
             ok, its, fnorm, reason = self._solve_at(target)
