@@ -19,10 +19,10 @@ import tempfile
 import time
 from pathlib import Path
 
-import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 import numpy as np
 from mpi4py import MPI
 
+import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 from fenics_rods.references import extensible_elastica
 from fenics_rods.runner import build_model
 from fenics_rods.scene import parse_scene
@@ -104,8 +104,8 @@ def machine() -> str:
 
 def table(rows: list[dict], jit: dict, stamp: str) -> str:
     lines = [
-        f"Measured {stamp} on {machine()} (serial, PETSc LU with RCM ordering, 3 Gauss points (degree 4), "
-        "reduced axial rule; best of 3).",
+        f"Measured {stamp} on {machine()} (serial, PETSc LU with RCM ordering, "
+        "3 Gauss points (degree 4), reduced axial rule; best of 3).",
         "",
         "| case | elements | DOFs | Newton its | ms / iteration | solve [s] | tip error |",
         "|---|---:|---:|---:|---:|---:|---:|",

@@ -8,17 +8,19 @@ in UFL, with the slope DOFs in physical units (d r / d S, S the reference arc le
 result is C1 in S on graded meshes with cells of either orientation, and interpolating the
 reference configuration, clamping r'(0) or applying a point load are plain P1 operations.
 
-Nodal layout of the unknown ``u`` (P1, block size 6 or 7, per vertex)::
+Nodal layout of the unknown ``u`` (P1, per vertex), with dim = 3, or dim = 2 for a rod held in
+a plane::
 
-    u[0:3]  rho    position coordinates: r = Q rho, Q a constant frame (below)
-    u[3:6]  q      slope coordinates: r' = T q at the vertex, T a nodal rotation (below)
-    u[6]    psi    twist relative to the parallel-transported frame (four-field principle only)
+    u[0:dim]       rho    position coordinates: r = o + Q rho
+    u[dim:2 dim]   q      slope coordinates: r' = T q at the vertex
+    u[2 dim]       psi    twist relative to the parallel-transported frame (four-field only)
 
-``Q`` is a constant rotation, the identity unless the rod is held in a plane: then its third
-column is the plane normal n, and rho[2] = n.r and q[2] = n.r' are fixed. ``T`` is a P1 tensor
-field equal to Q except at clamped vertices, where its columns are an orthonormal basis whose
-first vector is the clamp direction (and third, in a plane, n). A clamp then fixes q[1] and
-q[2] and leaves q[0] = |r'| free: a clamp fixes the direction of r', not its length.
+``o`` is the reference start point and ``Q`` a constant 3 x dim matrix with orthonormal columns:
+the identity in 3D, the two in-plane axes of the plane in 2D (a planar scene is solved with
+planar unknowns, not with constraints). ``T`` is a P1 field of 3 x 3 rotations whose first dim
+columns span the same space as Q; it equals Q's completion except at clamped vertices, where
+its first column is the clamp direction. A clamp then fixes q[1:] and leaves q[0] = |r'| free:
+a clamp fixes the direction of r', not its length.
 
 Per cell, with xi in [0, 1] the reference coordinate from local vertex 0 to local vertex 1
 (a DG1 field, because FFCx 0.11 cannot compile ``ufl.CellCoordinate`` here) and
@@ -39,20 +41,34 @@ import numpy as np
 import ufl
 from dolfinx import fem, mesh
 
-#: Index ranges of the nodal layout.
-R = slice(0, 3)
-Q = slice(3, 6)
-PSI = 6
+
+@dataclass(frozen=True)
+class Layout:
+    """Where rho, q and psi sit in a vertex block of ``u``."""
+
+    dim: int
+    with_twist: bool
+
+    @property
+    def rho(self) -> slice:
+        return slice(0, self.dim)
+
+    @property
+    def q(self) -> slice:
+        return slice(self.dim, 2 * self.dim)
+
+    @property
+    def psi(self) -> int:
+        return 2 * self.dim
+
+    @property
+    def block_size(self) -> int:
+        return 2 * self.dim + (1 if self.with_twist else 0)
 
 
-def block_size(with_twist: bool) -> int:
-    """Number of nodal unknowns per vertex: r (3), q (3) and optionally psi (1)."""
-    return 7 if with_twist else 6
-
-
-def nodal_space(domain: mesh.Mesh, with_twist: bool) -> fem.FunctionSpace:
-    """Blocked P1 space of the nodal unknowns (r, q[, psi])."""
-    return fem.functionspace(domain, ("Lagrange", 1, (block_size(with_twist),)))
+def nodal_space(domain: mesh.Mesh, layout: Layout) -> fem.FunctionSpace:
+    """Blocked P1 space of the nodal unknowns (rho, q[, psi])."""
+    return fem.functionspace(domain, ("Lagrange", 1, (layout.block_size,)))
 
 
 def scalar_space(domain: mesh.Mesh) -> fem.FunctionSpace:
@@ -114,22 +130,26 @@ class Centreline:
 
 def centreline(
     u: fem.Function,
+    layout: Layout,
     xi: fem.Function,
     arclength: fem.Function,
     basis: fem.Function,
     frame: fem.Constant,
+    offset: fem.Constant,
 ) -> Centreline:
     """Hermite interpolant of the nodal unknowns ``u`` in the arc length (see module docs).
 
     Args:
-        u: nodal unknowns (r, q[, psi]) in :func:`nodal_space`.
+        u: nodal unknowns (rho, q[, psi]) in :func:`nodal_space`.
+        layout: the nodal layout of ``u``.
         xi: reference coordinate from :func:`reference_coordinate`.
         arclength: P1 field of the reference arc length S at the vertices.
-        basis: P1 tensor field T of nodal slope bases (Q away from clamps).
-        frame: constant rotation Q of the position coordinates.
+        basis: P1 field T of nodal slope bases (3 x 3; its first dim columns are used).
+        frame: the constant 3 x dim matrix Q of the position coordinates.
+        offset: the constant point o, r = o + Q rho.
     """
     domain = u.function_space.mesh
-    with_twist = u.ufl_shape[0] == 7
+    dim = layout.dim
     du = _cell_jump(u, domain)
     u0 = u - xi * du
     u1 = u0 + du
@@ -141,8 +161,12 @@ def centreline(
     def vec(w: ufl.core.expr.Expr, rng: slice) -> ufl.core.expr.Expr:
         return ufl.as_vector([w[i] for i in range(rng.start, rng.stop)])
 
-    r0, r1 = frame * vec(u0, R), frame * vec(u1, R)
-    s0, s1 = t0 * vec(u0, Q), t1 * vec(u1, Q)
+    def columns(t: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return ufl.as_matrix([[t[i, j] for j in range(dim)] for i in range(3)])
+
+    rho, q = layout.rho, layout.q
+    r0, r1 = offset + frame * vec(u0, rho), offset + frame * vec(u1, rho)
+    s0, s1 = columns(t0) * vec(u0, q), columns(t1) * vec(u1, q)
     x = xi
     h00, h10, h01, h11 = (
         1 - 3 * x**2 + 2 * x**3,
@@ -159,16 +183,16 @@ def centreline(
 
     jac = ufl.Jacobian(domain)
     mesh_length = ufl.sqrt(sum(jac[i, 0] ** 2 for i in range(3)))
-    psi = u[PSI] if with_twist else None
-    psi_s = du[PSI] / h if with_twist else None
+    psi = u[layout.psi] if layout.with_twist else None
+    psi_s = du[layout.psi] / h if layout.with_twist else None
     return Centreline(
         r=r,
         r_s=r_s,
         r_ss=r_ss,
         psi=psi,
         psi_s=psi_s,
-        r_nodal=frame * vec(u, R),
-        r_s_nodal=basis * vec(u, Q),
+        r_nodal=offset + frame * vec(u, rho),
+        r_s_nodal=columns(basis) * vec(u, q),
         jacobian=abs(h) / mesh_length,
         cell_length=abs(h),
     )
@@ -180,13 +204,16 @@ def vertex_blocks(space: fem.FunctionSpace, vertices: np.ndarray) -> np.ndarray:
 
 
 def set_nodal(
-    u: fem.Function, r: np.ndarray, slope_coords: np.ndarray, psi: np.ndarray | None = None
+    u: fem.Function,
+    layout: Layout,
+    rho: np.ndarray,
+    q: np.ndarray,
+    psi: np.ndarray | None = None,
 ) -> None:
-    """Write nodal values per P1 node: rho (n, 3), q (n, 3), psi (n,), node order of ``u``."""
-    bs = u.function_space.dofmap.index_map_bs
-    values = u.x.array.reshape(-1, bs)
-    values[:, R] = r
-    values[:, Q] = slope_coords
+    """Write nodal values per P1 node: rho (n, dim), q (n, dim), psi (n,), node order of ``u``."""
+    values = u.x.array.reshape(-1, layout.block_size)
+    values[:, layout.rho] = rho
+    values[:, layout.q] = q
     if psi is not None:
-        values[:, PSI] = psi
+        values[:, layout.psi] = psi
     u.x.scatter_forward()

@@ -49,16 +49,17 @@ def model_report(scene: Scene) -> dict:
     normal = moment_plane_normal(scene)
     if normal is not None:
         notes.append(
-            "dead moment: the rod is held in the plane normal to "
-            f"{np.round(normal, 12).tolist()}, where the four-field principle represents it"
+            "dead moment: the rod is solved in the plane normal to "
+            f"{np.round(normal, 12).tolist()} (planar unknowns), where the four-field "
+            "principle represents it"
         )
-    bs = elements.block_size(with_twist)
+    bs = elements.Layout(3 if normal is None else 2, with_twist).block_size
     n_vertices = scene.rod.elements + 1
     return {
         "principle": "four-field",
         "fields": fields,
         "dofs": n_vertices * bs,
-        "constrained_to_plane": normal is not None,
+        "planar": normal is not None,
         "elements": scene.rod.elements,
         "axial_strain": scene.discretisation.axial,
         "quadrature_degree": scene.discretisation.quadrature_degree,

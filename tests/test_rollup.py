@@ -33,7 +33,7 @@ def test_closes_into_circles(t, elements, steps):
     print(f"roll-up t = {t:.4f}, {elements} elements: |r(L) - r(0)| = {gap:.3e}")
     assert gap <= 1e-6
     assert np.linalg.norm(director - [1.0, 0.0, 0.0]) <= 1e-5
-    assert result.summary["model"]["constrained_to_plane"]
+    assert result.summary["model"]["planar"]
 
 
 def test_closure_gap_converges():

@@ -1,0 +1,136 @@
+"""End supports of the nodal unknowns: clamps and pins, fixed or moving over the load steps."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from dolfinx import default_scalar_type, fem
+
+from fenics_rods.elements import Layout
+
+
+class Support(Protocol):
+    """An end condition: type "clamped" | "pinned" | "free", optional targets."""
+
+    end: str
+    type: str
+    position: tuple[float, float, float] | None
+    direction: tuple[float, float, float] | None
+    twist: float | None
+
+
+def orthonormal_basis(a: np.ndarray, normal: np.ndarray | None = None) -> np.ndarray:
+    """A rotation matrix whose first column is the unit vector a (and third ``normal``)."""
+    a = a / np.linalg.norm(a)
+    if normal is not None:
+        return np.column_stack([a, np.cross(normal, a), normal])
+    helper = np.eye(3)[np.argmin(np.abs(a))]
+    b = np.cross(a, helper)
+    b /= np.linalg.norm(b)
+    return np.column_stack([a, b, np.cross(a, b)])
+
+
+def rotate_towards(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """The unit vector at fraction t of the great-circle arc from a to b."""
+    axis = np.cross(a, b)
+    sin, cos = np.linalg.norm(axis), float(np.dot(a, b))
+    if sin < 1e-14:
+        if cos > 0:
+            return a.copy()
+        axis = orthonormal_basis(a)[:, 1]  # antiparallel: turn about any normal
+    else:
+        axis = axis / sin
+    phi = t * np.arctan2(sin, cos)
+    return (
+        a * np.cos(phi)
+        + np.cross(axis, a) * np.sin(phi)
+        + axis * np.dot(axis, a) * (1 - np.cos(phi))
+    )
+
+
+@dataclass
+class EndSupport:
+    """The Dirichlet conditions of one supported end and how they move with the load factor.
+
+    Position: rho = Q^T (p(lambda) - o), p linear from the reference end point to the target.
+    Clamp: q[1:] = 0 with the nodal basis T turned along the great circle from the reference
+    tangent to the target direction; psi = lambda * twist.
+    """
+
+    type: str
+    blocks: np.ndarray
+    bcs: list[fem.DirichletBC]
+    position: list[fem.Constant]
+    twist: fem.Constant | None
+    start_position: np.ndarray
+    goal_position: np.ndarray
+    start_direction: np.ndarray
+    goal_direction: np.ndarray
+    goal_twist: float
+
+    def update(
+        self,
+        lam: float,
+        frame: np.ndarray,
+        offset: np.ndarray,
+        normal: np.ndarray | None,
+        basis: np.ndarray,
+    ) -> None:
+        """Move the prescribed values to load factor ``lam`` (basis: nodal T, (n, 3, 3))."""
+        p = self.start_position + lam * (self.goal_position - self.start_position)
+        for c, value in zip(self.position, frame.T @ (p - offset), strict=True):
+            c.value = value
+        if self.type == "clamped":
+            d = rotate_towards(self.start_direction, self.goal_direction, lam)
+            basis[self.blocks] = orthonormal_basis(d, normal)
+        if self.twist is not None:
+            self.twist.value = lam * self.goal_twist
+
+
+def end_support(
+    support: Support,
+    space: fem.FunctionSpace,
+    layout: Layout,
+    vertices: np.ndarray,
+    reference_point: np.ndarray,
+    reference_tangent: np.ndarray,
+) -> EndSupport | None:
+    """Dirichlet conditions of a clamped or pinned end (None for a free end).
+
+    A pin fixes rho; a clamp also fixes q[1:] (the direction of r', not its length |r'| =
+    q[0]: the axial strain at a clamp is free) and, with a twist field, psi.
+    """
+    if support.type == "free":
+        return None
+    domain = space.mesh
+    bcs, position = [], []
+    for i in range(layout.dim):
+        c = fem.Constant(domain, default_scalar_type(0.0))
+        dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
+        bcs.append(fem.dirichletbc(c, dofs, space.sub(i)))
+        position.append(c)
+    twist = None
+    if support.type == "clamped":
+        for i in range(layout.q.start + 1, layout.q.stop):
+            dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
+            bcs.append(fem.dirichletbc(default_scalar_type(0.0), dofs, space.sub(i)))
+        if layout.with_twist:
+            twist = fem.Constant(domain, default_scalar_type(0.0))
+            dofs = fem.locate_dofs_topological(space.sub(layout.psi), 0, vertices)
+            bcs.append(fem.dirichletbc(twist, dofs, space.sub(layout.psi)))
+    goal_p = reference_point if support.position is None else np.asarray(support.position)
+    goal_d = reference_tangent if support.direction is None else np.asarray(support.direction)
+    return EndSupport(
+        type=support.type,
+        blocks=fem.locate_dofs_topological(space, 0, vertices),
+        bcs=bcs,
+        position=position,
+        twist=twist,
+        start_position=np.asarray(reference_point, dtype=float),
+        goal_position=np.asarray(goal_p, dtype=float),
+        start_direction=np.asarray(reference_tangent, dtype=float),
+        goal_direction=np.asarray(goal_d, dtype=float) / np.linalg.norm(goal_d),
+        goal_twist=float(support.twist or 0.0),
+    )
