@@ -21,22 +21,6 @@ from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
 log = logging.getLogger(__name__)
 
 
-def moment_plane_normal(scene: Scene) -> np.ndarray | None:
-    """Unit normal of the plane of a scene's dead moments (None without moments).
-
-    The four-field principle represents a dead moment exactly only for a rod that stays in
-    the plane normal to it (the scene checks that the rod and its loads lie in that plane).
-    Out of the plane, the virtual work M.(d x delta d) is not that of a dead moment and admits
-    spurious non-planar equilibria (measured: the two-circle roll-up at 128 elements left the
-    plane after many cut load steps), so the model holds the rod in the plane.
-    """
-    for load in scene.loads:
-        if load.type == "moment" and np.linalg.norm(load.value) > 0:
-            m = np.asarray(load.value, dtype=float)
-            return m / np.linalg.norm(m)
-    return None
-
-
 def model_report(scene: Scene) -> dict:
     """The model a scene asks for: principle, fields and DOF count (no DOLFINx objects)."""
     with_twist = scene.torsion_active
@@ -46,12 +30,16 @@ def model_report(scene: Scene) -> dict:
         fields.append("psi (P1 Lagrange)")
     else:
         notes.append("no torque, twist or torsion effect: psi is not a field (twist = 0)")
-    normal = moment_plane_normal(scene)
+    normal = scene.plane_normal
     if normal is not None:
+        why = (
+            "a dead moment is represented by the four-field principle only in its plane"
+            if any(ld.type == "moment" for ld in scene.loads)
+            else "out-of-plane motion is not called for (effects.planar = false solves in 3D)"
+        )
         notes.append(
-            "dead moment: the rod is solved in the plane normal to "
-            f"{np.round(normal, 12).tolist()} (planar unknowns), where the four-field "
-            "principle represents it"
+            f"planar scene: solved in the plane normal to {np.round(normal, 12).tolist()} "
+            f"with planar unknowns; {why}"
         )
     bs = elements.Layout(3 if normal is None else 2, with_twist).block_size
     n_vertices = scene.rod.elements + 1
@@ -87,7 +75,7 @@ def build_model(
         scene.torsion_active,
         quad,
         mass_per_length=rod.rhoA,
-        plane_normal=moment_plane_normal(scene),
+        plane_normal=None if scene.plane_normal is None else np.array(scene.plane_normal),
     )
 
 

@@ -75,7 +75,7 @@ _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA",)
 _BC_KEYS = ("end", "type", "position", "direction", "twist")
 _LOAD_KEYS = ("type", "end", "value")
-_EFFECTS_KEYS = ("torsion",)
+_EFFECTS_KEYS = ("torsion", "planar")
 _ANALYSIS_KEYS = ("type", "load_steps", "max_step_cuts")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png")
@@ -177,9 +177,13 @@ class Effects:
 
     Attributes:
         torsion: "auto", True or False, as given.
+        planar: "auto", True or False, as given: whether a scene whose rod, loads and support
+            targets lie in one plane is solved with planar unknowns (out-of-plane
+            bifurcations are then excluded).
     """
 
     torsion: str | bool
+    planar: str | bool = "auto"
 
 
 @dataclass(frozen=True, slots=True)
@@ -259,6 +263,18 @@ class Scene:
         return _torsion_demand(self.loads, self.bcs) is not None
 
     @property
+    def plane_normal(self) -> Vec3 | None:
+        """Unit normal of the plane the scene is solved in, or None for a 3D solve.
+
+        With effects.planar = "auto" a scene is planar when its rod, forces, support targets
+        and moments lie in (moments: normal to) one plane that they determine; a dead moment
+        always makes it planar, since the four-field principle represents it only there.
+        """
+        if self.effects.planar is False:
+            return None
+        return _scene_plane(self.rod, self.bcs, self.loads)
+
+    @property
     def petsc_options(self) -> dict[str, SolverValue]:
         """A fresh, mutable copy of the PETSc options."""
         return dict(self.solver_options)
@@ -315,7 +331,12 @@ class Scene:
             "loads": [
                 {"type": ld.type, "end": ld.end, "value": _listed(ld.value)} for ld in self.loads
             ],
-            "effects": {"torsion": self.effects.torsion, "torsion_active": self.torsion_active},
+            "effects": {
+                "torsion": self.effects.torsion,
+                "torsion_active": self.torsion_active,
+                "planar": self.effects.planar,
+                "plane_normal": _listed(self.plane_normal),
+            },
             "analysis": {
                 "type": self.analysis.type,
                 "load_steps": self.analysis.load_steps,
@@ -393,6 +414,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     _check_supports(bcs, torsion)
     _check_mass(rod, loads)
     _check_planar(rod, bcs, loads)
+    _check_planar_effect(rod, bcs, loads, effects)
 
     return Scene(
         rod=rod,
@@ -634,7 +656,10 @@ def _parse_effects(value: object) -> Effects:
     torsion = table.get("torsion", "auto")
     if not (isinstance(torsion, bool) or torsion == "auto"):
         raise SceneError("effects.torsion", f'must be "auto", true or false, got {_show(torsion)}')
-    return Effects(torsion=torsion)
+    planar = table.get("planar", "auto")
+    if not (isinstance(planar, bool) or planar == "auto"):
+        raise SceneError("effects.planar", f'must be "auto", true or false, got {_show(planar)}')
+    return Effects(torsion=torsion, planar=planar)
 
 
 def _parse_analysis(value: object) -> Analysis:
@@ -779,6 +804,50 @@ def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:
                 "gravity needs a mass per length: give rod.inertia.rhoA, or rod.section with "
                 "rod.material.density",
             )
+
+
+def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | None:
+    """The plane normal determined by the scene's moments, or else by its in-plane vectors."""
+    for load in loads:
+        if load.type == "moment" and _norm(load.value) > 0:
+            n = _norm(load.value)
+            return (load.value[0] / n, load.value[1] / n, load.value[2] / n)
+    vectors = [ld.value for ld in loads if ld.type in VECTOR_LOADS and ld.type != "moment"]
+    for bc in bcs:
+        if bc.position is not None:
+            vectors.append(tuple(p - o for p, o in zip(bc.position, rod.origin, strict=True)))
+        if bc.direction is not None:
+            vectors.append(bc.direction)
+    normal = None
+    for v in vectors:
+        c = _cross(rod.direction, v)
+        if _norm(c) > 1e-9 * max(_norm(v), 1e-300):
+            normal = tuple(x / _norm(c) for x in c)
+            break
+    if normal is None:
+        return None
+    for v in vectors:
+        if abs(_dot(v, normal)) > PLANAR_TOL * max(_norm(v), rod.length):
+            return None
+    return normal
+
+
+def _check_planar_effect(
+    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects
+) -> None:
+    has_moment = any(ld.type == "moment" and _norm(ld.value) > 0 for ld in loads)
+    if effects.planar is False and has_moment:
+        raise SceneError(
+            "effects.planar",
+            "must not be false with a dead end moment: the four-field principle represents a "
+            "dead moment only for a rod that stays in the plane normal to it",
+        )
+    if effects.planar is True and _scene_plane(rod, bcs, loads) is None:
+        raise SceneError(
+            "effects.planar",
+            "is true, but the rod and its loads and targets determine no plane (all along the "
+            'rod, or out of one plane): use "auto" or false',
+        )
 
 
 def _check_planar(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> None:

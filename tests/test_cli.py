@@ -35,7 +35,7 @@ def test_run_writes_results(tmp_path):
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["converged"] is True
-    assert summary["model"] == summary["model"] | {"principle": "four-field", "dofs": 65 * 6}
+    assert summary["model"] == summary["model"] | {"principle": "four-field", "dofs": 65 * 4}
     for key in ("newton_iterations", "load_steps", "wall_time_s", "mpi_size", "versions"):
         assert key in summary
     assert set(summary["wall_time_s"]) == {"total", "jit", "solve"}
@@ -69,7 +69,7 @@ def test_check_prints_the_model_and_writes_nothing(tmp_path):
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert report["model"]["principle"] == "four-field"
-    assert report["model"]["dofs"] == 65 * 6
+    assert report["model"]["dofs"] == 65 * 4
     assert list(tmp_path.iterdir()) == []
 
 

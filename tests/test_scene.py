@@ -300,7 +300,12 @@ def test_describe_is_json() -> None:
     assert [bc["type"] for bc in summary["bcs"]] == ["clamped", "free"]
     assert summary["loads"][0]["value"] == [0.0, 1.0, 0.0]
     assert summary["loads"][1] == {"type": "torque", "end": "end", "value": 2.0}
-    assert summary["effects"] == {"torsion": "auto", "torsion_active": True}
+    assert summary["effects"] == {
+        "torsion": "auto",
+        "torsion_active": True,
+        "planar": "auto",
+        "plane_normal": [0.0, 0.0, 1.0],
+    }
     assert summary["solver"] == {"snes_rtol": 1e-9}
     assert summary["analysis"]["type"] == "static"
 
@@ -864,3 +869,44 @@ def test_load_scene_not_utf8(tmp_path: Path) -> None:
     with pytest.raises(SceneError) as info:
         load_scene(path)
     assert info.value.key == "file"
+
+
+TWO_FORCES = [
+    {"type": "force", "end": "end", "value": [0, 1, 0]},
+    {"type": "gravity", "value": [0, 0, -9.81]},
+]
+MOMENT_DOWN = [{"type": "moment", "end": "end", "value": [0.0, 0.0, -2.0]}]
+
+
+@pytest.mark.parametrize(
+    ("edits", "normal"),
+    [
+        ([], (0.0, 0.0, 1.0)),  # rod along e1, tip force along e2
+        ([(("load", 0, "value"), [3.0, 0.0, 0.0])], None),  # axial pull: no plane
+        ([(("load",), [])], None),
+        ([(("effects", "planar"), False)], None),
+        ([(("load", 0, "value"), [0.0, 0.0, 2.0])], (0.0, -1.0, 0.0)),
+        ([(("load",), MOMENT_DOWN)], (0.0, 0.0, -1.0)),
+        ([(("load",), TWO_FORCES), (("rod", "inertia"), {"rhoA": 1.0})], None),
+    ],
+)
+def test_plane_of_the_scene(edits, normal):
+    """Rod, forces and targets in one plane that they determine; moments normal to it."""
+    scene = parse_scene(edited(*edits))
+    if normal is None:
+        assert scene.plane_normal is None
+    else:
+        assert scene.plane_normal == pytest.approx(normal, abs=1e-15)
+
+
+def test_planar_effect_contradictions():
+    moment = {"type": "moment", "end": "end", "value": [0.0, 0.0, 1.0]}
+    raises(edited((("load",), [moment]), (("effects", "planar"), False)), "effects.planar", "dead")
+    raises(edited((("load",), []), (("effects", "planar"), True)), "effects.planar", "no plane")
+    raises(
+        edited(
+            (("effects", "planar"), "yes"),
+        ),
+        "effects.planar",
+        '"auto", true or false',
+    )

@@ -36,10 +36,21 @@ def test_end_torque_twists_and_leaves_r_alone():
     assert "psi (P1 Lagrange)" in result.summary["model"]["fields"]
 
 
-def test_no_torque_means_no_twist_field():
-    result = solve(cantilever(8, loads=[{"type": "force", "end": "end", "value": [0, 1e-3, 0]}]))
-    assert result.summary["model"]["dofs"] == 9 * 6
-    assert result.summary["tip"]["twist"] == 0.0
+def test_only_the_effects_asked_for_are_solved():
+    """No torque: no psi. A planar scene: planar unknowns, unless effects.planar = false."""
+    force = [{"type": "force", "end": "end", "value": [0.0, 0.3, 0.4]}]
+    planar = solve(cantilever(8, loads=force))
+    full = solve(cantilever(8, loads=force, effects={"planar": False}))
+    twisted = solve(
+        cantilever(8, GJ=1.0, loads=force + [{"type": "torque", "end": "end", "value": 0.1}])
+    )
+    assert planar.summary["model"]["dofs"] == 9 * 4  # (rho, q) in the plane
+    assert full.summary["model"]["dofs"] == 9 * 6
+    assert twisted.summary["model"]["dofs"] == 9 * 5
+    assert planar.summary["tip"]["twist"] == full.summary["tip"]["twist"] == 0.0
+    assert np.allclose(tip(planar), tip(full), atol=1e-12)
+    assert np.allclose(tip(planar), tip(twisted), atol=1e-12)  # psi decouples from r here
+    assert twisted.summary["tip"]["twist"] == pytest.approx(0.1, rel=1e-12)
 
 
 def test_distributed_torque():
