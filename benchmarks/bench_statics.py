@@ -32,10 +32,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from scenes import cantilever  # noqa: E402
 
+TIP_LOAD = [{"type": "force", "end": "end", "value": [0.0, 5.0, 0.0]}]
 CASES = {
-    "elastica": lambda n: cantilever(
-        n, loads=[{"type": "force", "end": "end", "value": [0.0, 5.0, 0.0]}]
-    ),
+    "elastica": lambda n: cantilever(n, loads=TIP_LOAD),
+    "elastica 3D": lambda n: cantilever(n, loads=TIP_LOAD, effects={"planar": False}),
     "roll-up": lambda n: cantilever(
         n,
         loads=[{"type": "moment", "end": "end", "value": [0.0, 0.0, 2 * math.pi]}],
@@ -46,7 +46,7 @@ CASES = {
 
 def error(case: str, tip: np.ndarray) -> float:
     """Tip error relative to the tip displacement (shooting reference / exact circle)."""
-    if case == "elastica":
+    if case.startswith("elastica"):
         ref = extensible_elastica(5.0, 1e4)
         return math.hypot(tip[0] - ref.x_tip, tip[1] - ref.y_tip) / math.hypot(
             ref.x_tip - 1, ref.y_tip
@@ -137,6 +137,7 @@ def update_readme(text: str, marker: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="16..1024 elements only")
+    parser.add_argument("--no-readme", action="store_true", help="do not update README.md")
     args = parser.parse_args()
     sizes = [16, 64, 256, 1024] if args.quick else [16, 64, 256, 1024, 4096]
     rows = [measure(case, n) for case in CASES for n in sizes]
@@ -149,7 +150,8 @@ def main() -> None:
         (out / "statics.json").write_text(json.dumps(data, indent=2) + "\n")
         text = table(rows, jit, stamp)
         print(text)
-        update_readme(text, "statics")
+        if not args.no_readme:
+            update_readme(text, "statics")
 
 
 if __name__ == "__main__":
