@@ -1,0 +1,83 @@
+"""The Hermite centreline in UFL: exact for cubics in S on graded, flipped meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scenes import cantilever
+
+from fenics_rods import elements
+from fenics_rods.runner import build_model
+from fenics_rods.scene import parse_scene
+
+
+def cubic(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """p(S) = (S + 0.3 S^2, 0.5 S^3 - S^2, 0.2 S - 0.7 S^3) and p'(S)."""
+    p = np.column_stack([s + 0.3 * s**2, 0.5 * s**3 - s**2, 0.2 * s - 0.7 * s**3])
+    dp = np.column_stack([1 + 0.6 * s, 1.5 * s**2 - 2 * s, 0.2 - 2.1 * s**2])
+    return p, dp
+
+
+def squared_error(model, expr, exact) -> float:
+    dx = ufl.Measure("dx", domain=model.rod.mesh, metadata={"quadrature_degree": 8})
+    form = fem.form(ufl.dot(expr - exact, expr - exact) * model.line.jacobian * dx)
+    return model.rod.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
+
+
+@pytest.mark.parametrize("orientation", ["forward", "reversed", "alternate"])
+def test_hermite_reproduces_cubics_on_graded_flipped_meshes(orientation):
+    data = cantilever(13, rod={"grading": 20.0}, effects={"planar": False})
+    model = build_model(parse_scene(data), orientation=orientation)
+    s = model.rod.arclength.x.array
+    p, dp = cubic(s)
+    basis = model.basis.x.array.reshape(-1, 3, 3)
+    q = np.einsum("nji,nj->ni", basis, dp)
+    elements.set_nodal(model.u, model.layout, p - model.offset_point, q)
+    S = ufl.SpatialCoordinate(model.rod.mesh)[0]  # the rod lies along e1 from the origin
+    exact = ufl.as_vector([S + 0.3 * S**2, 0.5 * S**3 - S**2, 0.2 * S - 0.7 * S**3])
+    exact_s = ufl.as_vector([1 + 0.6 * S, 1.5 * S**2 - 2 * S, 0.2 - 2.1 * S**2])
+    exact_ss = ufl.as_vector([0.6, 3 * S - 2, -4.2 * S])
+    line = model.line
+    assert squared_error(model, line.r, exact) < 1e-26
+    assert squared_error(model, line.r_s, exact_s) < 1e-24
+    assert squared_error(model, line.r_ss, exact_ss) < 1e-20
+
+
+def test_reference_configuration_is_exact_and_stress_free():
+    """Value and slope at every vertex, zero energy, zero residual (graded and flipped)."""
+    direction = np.array([2.0, -1.0, 2.0]) / 3.0
+    data = cantilever(
+        17, direction=tuple(direction), rod={"grading": 0.1}, effects={"planar": False}
+    )
+    model = build_model(parse_scene(data), orientation="alternate")
+    nodal = model.nodal_arrays()
+    assert np.allclose(nodal["r"], nodal["S"][:, None] * direction, atol=1e-15)
+    energy = fem.assemble_scalar(fem.form(model.energy))
+    assert abs(model.rod.comm.allreduce(energy, op=MPI.SUM)) < 1e-20  # energy scale EI/L = 1
+    residual = fem.assemble_vector(fem.form(model.residual))
+    assert np.max(np.abs(residual.array)) < 1e-12
+    tip = model.end_state()
+    assert np.allclose(tip["director"], direction, atol=1e-15)
+    assert tip["stretch"] == pytest.approx(1.0, abs=1e-15)
+
+
+def test_section_and_material_give_the_stiffnesses():
+    """A steel wire given by its section solves like the same wire given by EA, EI."""
+    r, E, nu, P = 1e-3, 2.1e11, 0.3, 0.1
+    EI, EA = E * np.pi * r**4 / 4, E * np.pi * r**2
+    loads = [{"type": "force", "end": "end", "value": [0.0, P, 0.0]}]
+    by_section = cantilever(32, loads=loads)
+    del by_section["rod"]["stiffness"]
+    by_section["rod"] |= {
+        "section": {"shape": "circle", "radius": r},
+        "material": {"E": E, "nu": nu},
+    }
+    from scenes import solve, tip
+
+    a = tip(solve(by_section))
+    b = tip(solve(cantilever(32, EA=EA, EI=EI, loads=loads)))
+    assert np.allclose(a, b, rtol=0, atol=1e-13)
+    assert a[1] > 0.1  # a large deflection: P L^2/EI = 0.61
