@@ -58,7 +58,7 @@ def test_reference_configuration_is_exact_and_stress_free():
     energy = fem.assemble_scalar(fem.form(model.energy))
     assert abs(model.rod.comm.allreduce(energy, op=MPI.SUM)) < 1e-20  # energy scale EI/L = 1
     residual = fem.assemble_vector(fem.form(model.residual))
-    assert np.max(np.abs(residual.array)) < 1e-12
+    assert np.max(np.abs(residual.array)) < 1e-9  # round-off of EA = 1e4 forces
     tip = model.end_state()
     assert np.allclose(tip["director"], direction, atol=1e-15)
     assert tip["stretch"] == pytest.approx(1.0, abs=1e-15)
