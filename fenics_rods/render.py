@@ -198,6 +198,7 @@ def render_rod(
     twist: np.ndarray | None = None,
     title: str | None = None,
     window_size: tuple[int, int] = (1200, 800),
+    view_normal: np.ndarray | None = None,
 ) -> pathlib.Path:
     """Render a rod centreline off-screen as a shaded tube and save it as a PNG.
 
@@ -225,6 +226,8 @@ def render_rod(
         twist: optional (n,) twist angle psi [rad] at each point of ``points``.
         title: optional text shown at the top of the picture.
         window_size: image (width, height) in pixels.
+        view_normal: optional viewing direction (e.g. the normal of a planar rod's plane);
+            the default is the isometric view.
 
     Returns:
         The absolute path of the written PNG.
@@ -310,12 +313,23 @@ def render_rod(
         if title:
             plotter.add_text(title, position="upper_edge", font_size=14, color="black", font=_FONT)
         plotter.add_axes(color="black")
-        plotter.view_isometric()
+        if view_normal is None:
+            plotter.view_isometric()
+        else:
+            # Look against the normal, with the start tangent pointing right: up = n x t.
+            n = np.asarray(view_normal, dtype=float)
+            n = n / np.linalg.norm(n)
+            start = ref if ref is not None else pts
+            up = np.cross(n, start[1] - start[0])
+            if np.linalg.norm(up) < 1e-12 * np.linalg.norm(start[1] - start[0]):
+                up = np.eye(3)[np.argmin(np.abs(n))]
+                up = up - np.dot(up, n) * n
+            plotter.view_vector(tuple(n), viewup=tuple(up / np.linalg.norm(up)))
         plotter.reset_camera()
         _fit_camera(plotter.camera, everything, 1.8 * tube_r, width / height, bool(title))
         plotter.reset_camera_clipping_range()
         plotter.screenshot(str(out))
     finally:
         plotter.close()
-    logger.info("rendered rod with %d points to %s", pts.shape[0], out)
+    logger.debug("rendered rod with %d points to %s", pts.shape[0], out)
     return out

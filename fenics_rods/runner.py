@@ -210,6 +210,7 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
                 radius=rod.radius,
                 twist=twist,
                 title=f"{Path(scene.source).stem}: four-field statics",
+                view_normal=scene.plane_normal,
             )
             ok = True
         except Exception as err:  # the results stand without the picture
