@@ -15,7 +15,7 @@ from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import elements, kinematics, materials
-from fenics_rods.forms import four_field, loads
+from fenics_rods.forms import four_field, kinetic, loads
 from fenics_rods.meshes.interval import END, START, RodMesh
 from fenics_rods.supports import EndSupport, Support, end_support, orthonormal_basis
 
@@ -107,6 +107,8 @@ class FourFieldStatics:
         self.line = elements.centreline(
             self.u, self.layout, self.xi, rod.arclength, self.basis, self.frame, self.offset
         )
+        self.quadrature = quadrature
+        self.energy_parts = four_field.energy_parts(self.line, section, domain, quadrature)
         self.energy = four_field.stored_energy(self.line, section, domain, quadrature)
         v = ufl.TestFunction(self.space)
         work = self._external_work(load_specs, v, quadrature.degree)
@@ -114,14 +116,6 @@ class FourFieldStatics:
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
 
     # -- description -------------------------------------------------------------------
-    @property
-    def fields(self) -> list[str]:
-        """The unknown fields and their discretisation."""
-        names = ["r (cubic Hermite in arc length: nodal r and r' in P1)"]
-        if self.with_twist:
-            names.append("psi (P1 Lagrange)")
-        return names
-
     @property
     def dofs(self) -> int:
         """Global number of unknowns."""
@@ -176,6 +170,62 @@ class FourFieldStatics:
             else:  # pragma: no cover - the scene validates load types
                 raise ValueError(f"unknown load type {spec.type!r}")
         return work
+
+    def kinetic_energy(self, velocity: fem.Function, inertia: kinetic.Inertia) -> ufl.Form:
+        """T = int k(r_dot, d_dot, psi_dot) dS for the nodal velocity field ``velocity``.
+
+        The rates are the linearisations of r, d = r'/|r'| and psi at the current state in the
+        direction of ``velocity`` (r_dot = Dr[w], d_dot = Dd[w], psi_dot = w_psi). The mass
+        integrand is a product of cubics: 4 Gauss points (degree 6) integrate it exactly.
+        """
+        degree = max(6, self.quadrature.degree)
+        dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": degree})
+        line = self.line
+        r_dot = ufl.derivative(line.r, self.u, velocity)
+        d_dot = ufl.derivative(kinematics.director(line.r_s), self.u, velocity)
+        psi_dot = ufl.derivative(line.psi, self.u, velocity) if self.with_twist else None
+        density = kinetic.kinetic_energy_density(inertia, r_dot, d_dot, psi_dot)
+        return density * line.jacobian * dx
+
+    def mass_form(self, inertia: kinetic.Inertia) -> ufl.Form:
+        """The mass matrix: the second derivative of the kinetic energy in the velocity."""
+        w = fem.Function(self.space)
+        energy = self.kinetic_energy(w, inertia)
+        v, dw = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        return ufl.derivative(ufl.derivative(energy, w, v), w, dw)
+
+    def motion_measures(self, mode: fem.Function, inertia: kinetic.Inertia) -> dict[str, ufl.Form]:
+        """Mass-weighted squares of a mode's motion: along the tangent, across it, and twist.
+
+        axial = int A_rho (Dr.d)^2, bending = int A_rho |Dr - (Dr.d) d|^2 + i_perp |Dd|^2,
+        torsional = int i_par (D psi)^2 (spin inertia only). They name a mode by its motion,
+        which stays meaningful in a pre-stressed state (where the geometric stiffness makes
+        strain-energy shares useless).
+        """
+        degree = max(6, self.quadrature.degree)
+        dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": degree})
+        jac = self.line.jacobian
+        d = kinematics.director(self.line.r_s)
+        dr = ufl.derivative(self.line.r, self.u, mode)
+        along = ufl.dot(dr, d)
+        bending = inertia.rho_a * (ufl.dot(dr, dr) - along**2)
+        if inertia.kind != "translational":
+            dd = ufl.derivative(d, self.u, mode)
+            bending = bending + inertia.i_perp * ufl.dot(dd, dd)
+        out = {"axial": inertia.rho_a * along**2 * jac * dx, "bending": bending * jac * dx}
+        if inertia.kind == "rotary+spin" and self.with_twist:
+            psi = ufl.derivative(self.line.psi, self.u, mode)
+            out["torsional"] = inertia.i_par * psi**2 * jac * dx
+        return out
+
+    def mode_expressions(self, mode: fem.Function) -> dict[str, ufl.core.expr.Expr]:
+        """Vertex fields of a mode shape: the displacement Dr[mode] and the twist."""
+        domain = self.rod.mesh
+        twist = mode[self.layout.psi] if self.with_twist else fem.Constant(domain, 0.0)
+        return {
+            "mode_displacement": ufl.derivative(self.line.r_nodal, self.u, mode),
+            "mode_twist": twist,
+        }
 
     # -- load stepping -----------------------------------------------------------------
     def _apply_targets(self, lam: float) -> None:

@@ -8,14 +8,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import DOLFINX_VERSION, __version__, elements, io
+from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
 from fenics_rods.meshes.interval import Orientation
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.scene import Scene
+from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
 from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
 
 log = logging.getLogger(__name__)
@@ -27,7 +30,7 @@ def model_report(scene: Scene) -> dict:
     fields = ["r (cubic Hermite in arc length: nodal r and r' in P1)"]
     notes = []
     if with_twist:
-        fields.append("psi (P1 Lagrange)")
+        fields.append("psi (cubic Hermite in arc length: nodal psi and psi' in P1)")
     else:
         notes.append("no torque, twist or torsion effect: psi is not a field (twist = 0)")
     normal = scene.plane_normal
@@ -118,7 +121,8 @@ def run(
     """
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
-    solver = StaticSolver(model, scene.petsc_options)
+    static_options, modal_options = _split_options(scene.petsc_options)
+    solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
     writer = None
     if stage is not None and scene.output.xdmf:
@@ -177,8 +181,15 @@ def run(
         "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
         "scene": scene.describe(),
     }
+    modal = None
+    if scene.analysis.type == "modal" and result.converged:
+        modal = _modes(scene, model, modal_options, summary)
+        summary["wall_time_s"]["modes"] = modal.solve_time
+        summary["wall_time_s"]["total"] = time.perf_counter() - t_start
     files: dict[str, Path] = {}
     if stage is not None:
+        if modal is not None:
+            _write_modes(model, modal, stage, summary, scene.output.xdmf)
         rendered = scene.output.png and _render(model, comm, stage.path("rod.png"), scene)
         if comm.rank == 0:
             io.write_history(stage.path("history.csv"), history)
@@ -188,8 +199,91 @@ def run(
         names = ["summary.json", "history.csv"]
         names += ["rod.xdmf", "rod.h5"] if scene.output.xdmf else []
         names += ["rod.png"] if rendered else []
+        names += (
+            ["modes.csv"] + (["modes.xdmf", "modes.h5"] if scene.output.xdmf else [])
+            if (modal is not None)
+            else []
+        )
         files = {n: out / n for n in names}
     return RunResult(result.converged, model, result, summary, history, files)
+
+
+def _split_options(options: dict) -> tuple[dict, dict]:
+    """[solver] options: eps_* and st_* go to the modal solver, the rest to the static one."""
+    modal = {k: v for k, v in options.items() if k.startswith(("eps_", "st_"))}
+    return {k: v for k, v in options.items() if k not in modal}, modal
+
+
+def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) -> ModalResult:
+    """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
+    rod, domain = scene.rod, model.rod.mesh
+
+    def const(value: float | None) -> fem.Constant | None:
+        return None if value is None else fem.Constant(domain, default_scalar_type(value))
+
+    inertia = kinetic.Inertia(scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par))
+    modal = solve_modes(
+        model.jacobian,
+        model.mass_form(inertia),
+        model.bcs,
+        model.space,
+        scene.analysis.modes,
+        options,
+    )
+    placeholder = fem.Function(model.space)
+    shares = mode_fractions(modal.modes, placeholder, model.motion_measures(placeholder, inertia))
+    prestressed = bool(scene.loads) or any(
+        bc.position is not None or bc.direction is not None or bc.twist for bc in scene.bcs
+    )
+    omega = modal.omega
+    summary["model"]["inertia"] = scene.inertia
+    summary["modes"] = {
+        "about": "static state" if prestressed else "reference state",
+        "omega": [None if np.isnan(w) else float(w) for w in omega],
+        "omega_squared": modal.omega_squared.tolist(),
+        "frequency_hz": [None if np.isnan(w) else float(w / (2 * np.pi)) for w in omega],
+        "kind": [classify(share) for share in shares],
+        "motion_fractions": shares,
+        "symmetric_stiffness": modal.symmetric,
+    }
+    return modal
+
+
+def _write_modes(
+    model: FourFieldStatics, modal: ModalResult, stage: io.StagedOutput, summary: dict, xdmf: bool
+) -> None:
+    """modes.csv (rank 0) and modes.xdmf: mode k at "time" k, scaled to unit displacement."""
+    comm = model.rod.comm
+    modes = summary["modes"]
+    if comm.rank == 0:
+        rows = [
+            {"mode": i + 1, "omega": w, "frequency_hz": f, "kind": k}
+            | {f"motion_{n}": v for n, v in share.items()}
+            for i, (w, f, k, share) in enumerate(
+                zip(
+                    modes["omega"],
+                    modes["frequency_hz"],
+                    modes["kind"],
+                    modes["motion_fractions"],
+                    strict=True,
+                )
+            )
+        ]
+        io.write_history(stage.path("modes.csv"), rows)
+    if not xdmf:
+        return
+    shape = fem.Function(model.space, name="mode")
+
+    class _Shapes:
+        def output_expressions(self) -> dict:
+            return model.mode_expressions(shape)
+
+    writer = io.SeriesWriter(_Shapes(), model.rod.mesh, stage.path("modes.xdmf"))
+    for i, mode in enumerate(modal.modes, start=1):
+        scale = comm.allreduce(np.max(np.abs(mode.x.array), initial=0.0), op=MPI.MAX) or 1.0
+        shape.x.array[:] = mode.x.array / scale
+        writer.write(float(i))
+    writer.close()
 
 
 def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -> bool:

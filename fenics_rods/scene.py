@@ -40,8 +40,9 @@ VECTOR_LOADS = ("force", "moment", "distributed_force", "gravity")
 TORSION_LOADS = ("torque", "distributed_torque")
 SHAPES = ("circle", "annulus", "rectangle", "square")
 AXIAL = ("reduced", "full")
-ANALYSES = ("static",)
-PLANNED_ANALYSES = ("dynamic", "modal")
+ANALYSES = ("static", "modal")
+PLANNED_ANALYSES = ("dynamic",)
+INERTIA = ("auto", "translational", "rotary", "rotary+spin")
 QUADRATURE_DEGREES = (2, 30)
 #: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
 #: exact for the quadratic energy of a straight cell; UFL's own estimate (~134) costs 6x.
@@ -72,11 +73,11 @@ _SECTION_KEYS = {
     "square": ("shape", "side"),
 }
 _MATERIAL_KEYS = ("E", "nu", "G", "density")
-_INERTIA_KEYS = ("rhoA",)
+_INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
 _BC_KEYS = ("end", "type", "position", "direction", "twist")
 _LOAD_KEYS = ("type", "end", "value")
-_EFFECTS_KEYS = ("torsion", "planar")
-_ANALYSIS_KEYS = ("type", "load_steps", "max_step_cuts")
+_EFFECTS_KEYS = ("torsion", "planar", "inertia")
+_ANALYSIS_KEYS = ("type", "load_steps", "max_step_cuts", "modes")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
@@ -123,6 +124,8 @@ class Rod:
         stiffness: section stiffnesses.
         rhoA: mass per length, or None if unknown.
         radius: representative section radius for pictures, or None without a section.
+        i_perp: rotary inertia per length of the section about a bending axis, rho I.
+        i_par: spin inertia per length about the tangent, rho (I1 + I2).
     """
 
     length: float
@@ -133,6 +136,8 @@ class Rod:
     stiffness: Stiffness
     rhoA: float | None  # noqa: N815 - mass per length, the conventional name
     radius: float | None
+    i_perp: float | None = None
+    i_par: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,6 +182,8 @@ class Effects:
 
     Attributes:
         torsion: "auto", True or False, as given.
+        inertia: "auto", "translational", "rotary" or "rotary+spin": the kinetic energy of a
+            modal analysis (paper Section 5.3).
         planar: "auto", True or False, as given: whether a scene whose rod, loads and support
             targets lie in one plane is solved with planar unknowns (out-of-plane
             bifurcations are then excluded).
@@ -184,6 +191,7 @@ class Effects:
 
     torsion: str | bool
     planar: str | bool = "auto"
+    inertia: str = "auto"
 
 
 @dataclass(frozen=True, slots=True)
@@ -191,14 +199,17 @@ class Analysis:
     """The kind of analysis and its load stepping.
 
     Attributes:
-        type: "static".
+        type: "static" or "modal" (vibration modes about the reference state, or about the
+            static state the loads and moving supports lead to).
         load_steps: number of load steps.
         max_step_cuts: how often a diverged load step may be halved.
+        modes: number of modes of a modal analysis.
     """
 
     type: str
     load_steps: int
     max_step_cuts: int
+    modes: int = 6
 
 
 @dataclass(frozen=True, slots=True)
@@ -272,7 +283,25 @@ class Scene:
         """
         if self.effects.planar is False:
             return None
+        has_moment = any(ld.type == "moment" for ld in self.loads)
+        if self.analysis.type == "modal" and self.effects.planar == "auto" and not has_moment:
+            return None  # vibration modes are three-dimensional
         return _scene_plane(self.rod, self.bcs, self.loads)
+
+    @property
+    def inertia(self) -> str | None:
+        """The kinetic energy of a modal analysis (effects.inertia resolved), None for statics.
+
+        auto: "rotary+spin" with a twist field and rod.inertia.i_par, else "rotary" with
+        i_perp, else "translational".
+        """
+        if self.analysis.type == "static":
+            return None
+        if self.effects.inertia != "auto":
+            return self.effects.inertia
+        if self.torsion_active and self.rod.i_par is not None and self.rod.i_perp is not None:
+            return "rotary+spin"
+        return "rotary" if self.rod.i_perp is not None else "translational"
 
     @property
     def petsc_options(self) -> dict[str, SolverValue]:
@@ -316,6 +345,8 @@ class Scene:
                     "GJ": rod.stiffness.GJ,
                 },
                 "rhoA": rod.rhoA,
+                "i_perp": rod.i_perp,
+                "i_par": rod.i_par,
                 "radius": rod.radius,
             },
             "bcs": [
@@ -336,12 +367,14 @@ class Scene:
                 "torsion_active": self.torsion_active,
                 "planar": self.effects.planar,
                 "plane_normal": _listed(self.plane_normal),
+                "inertia": self.inertia,
             },
             "analysis": {
                 "type": self.analysis.type,
                 "load_steps": self.analysis.load_steps,
                 "max_step_cuts": self.analysis.max_step_cuts,
-            },
+            }
+            | ({"modes": self.analysis.modes} if self.analysis.type == "modal" else {}),
             "discretisation": {
                 "axial": self.discretisation.axial,
                 "quadrature_degree": self.discretisation.quadrature_degree,
@@ -415,6 +448,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     _check_mass(rod, loads)
     _check_planar(rod, bcs, loads)
     _check_planar_effect(rod, bcs, loads, effects)
+    _check_inertia(rod, effects, analysis, torsion)
 
     return Scene(
         rod=rod,
@@ -464,6 +498,16 @@ def _parse_rod(value: object) -> Rod:
     rho_a: float | None = None
     if "rhoA" in inertia:
         rho_a = _real(inertia["rhoA"], "rod.inertia.rhoA", _POSITIVE, _pos)
+    i_perp = (
+        _real(inertia["i_perp"], "rod.inertia.i_perp", _POSITIVE, _pos)
+        if ("i_perp" in inertia)
+        else None
+    )
+    i_par = (
+        _real(inertia["i_par"], "rod.inertia.i_par", _POSITIVE, _pos)
+        if ("i_par" in inertia)
+        else None
+    )
 
     radius: float | None = None
     if has_stiffness:
@@ -484,8 +528,10 @@ def _parse_rod(value: object) -> Rod:
         stiffness = Stiffness(
             EA=young * area, EI=young * inertia_moment, GJ=shear * torsion_constant
         )
-        if rho_a is None and density is not None:
-            rho_a = density * area
+        if density is not None:
+            rho_a = density * area if rho_a is None else rho_a
+            i_perp = density * inertia_moment if i_perp is None else i_perp
+            i_par = 2.0 * density * inertia_moment if i_par is None else i_par
 
     return Rod(
         length=length,
@@ -496,6 +542,8 @@ def _parse_rod(value: object) -> Rod:
         stiffness=stiffness,
         rhoA=rho_a,
         radius=radius,
+        i_perp=i_perp,
+        i_par=i_par,
     )
 
 
@@ -659,7 +707,8 @@ def _parse_effects(value: object) -> Effects:
     planar = table.get("planar", "auto")
     if not (isinstance(planar, bool) or planar == "auto"):
         raise SceneError("effects.planar", f'must be "auto", true or false, got {_show(planar)}')
-    return Effects(torsion=torsion, planar=planar)
+    inertia = _choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
+    return Effects(torsion=torsion, planar=planar, inertia=inertia)
 
 
 def _parse_analysis(value: object) -> Analysis:
@@ -669,9 +718,10 @@ def _parse_analysis(value: object) -> Analysis:
     if not isinstance(kind, str) or kind not in ANALYSES:
         allowed = ", ".join(f'"{a}"' for a in ANALYSES)
         planned = " and ".join(f'"{a}"' for a in PLANNED_ANALYSES)
+        verb = "is" if len(PLANNED_ANALYSES) == 1 else "are"
         raise SceneError(
             "analysis.type",
-            f"must be {allowed} ({planned} are planned, not available yet), got {_show(kind)}",
+            f"must be {allowed} ({planned} {verb} planned, not available yet), got {_show(kind)}",
         )
     steps = _integer(
         table.get("load_steps", 1), "analysis.load_steps", "an integer >= 1", lambda n: n >= 1
@@ -682,7 +732,10 @@ def _parse_analysis(value: object) -> Analysis:
         "an integer >= 0",
         lambda n: n >= 0,
     )
-    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts)
+    modes = _integer(table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1)
+    if "modes" in table and kind != "modal":
+        raise SceneError("analysis.modes", 'is used only with analysis.type = "modal"')
+    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts, modes=modes)
 
 
 def _parse_discretisation(value: object) -> Discretisation:
@@ -830,6 +883,34 @@ def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | N
         if abs(_dot(v, normal)) > PLANAR_TOL * max(_norm(v), rod.length):
             return None
     return normal
+
+
+def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
+    if analysis.type == "static":
+        return
+    if rod.rhoA is None:
+        raise SceneError(
+            "rod.inertia.rhoA",
+            f'required by analysis.type = "{analysis.type}": give the mass per length, or '
+            "rod.section with rod.material.density",
+        )
+    if effects.inertia in ("rotary", "rotary+spin") and rod.i_perp is None:
+        raise SceneError(
+            "rod.inertia.i_perp",
+            f'required by effects.inertia = "{effects.inertia}": the rotary inertia rho I',
+        )
+    if effects.inertia == "rotary+spin":
+        if rod.i_par is None:
+            raise SceneError(
+                "rod.inertia.i_par",
+                'required by effects.inertia = "rotary+spin": the spin inertia rho (I1 + I2)',
+            )
+        if not torsion:
+            raise SceneError(
+                "effects.inertia",
+                '"rotary+spin" gives the twist psi a rate, but psi is not a field: set '
+                "effects.torsion = true",
+            )
 
 
 def _check_planar_effect(

@@ -305,6 +305,7 @@ def test_describe_is_json() -> None:
         "torsion_active": True,
         "planar": "auto",
         "plane_normal": [0.0, 0.0, 1.0],
+        "inertia": None,
     }
     assert summary["solver"] == {"snes_rtol": 1e-9}
     assert summary["analysis"]["type"] == "static"
@@ -559,7 +560,7 @@ BAD = [
         [(("analysis", "type"), "dynamic")],
         "analysis.type",
         '"static"',
-        '"dynamic" and "modal" are planned',
+        '"dynamic" is planned',
     ),
     ("steps 0", [(("analysis", "load_steps"), 0)], "analysis.load_steps", "integer >= 1"),
     ("steps float", [(("analysis", "load_steps"), 2.0)], "analysis.load_steps", "integer >= 1"),

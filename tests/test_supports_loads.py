@@ -33,7 +33,7 @@ def test_end_torque_twists_and_leaves_r_alone():
     result = solve(data)
     assert result.summary["tip"]["twist"] == pytest.approx(end_torque_twist(T, 1.0, GJ), rel=1e-12)
     assert np.allclose(tip(result), [1.0, 0.0, 0.0], atol=1e-14)
-    assert "psi (P1 Lagrange)" in result.summary["model"]["fields"]
+    assert any(f.startswith("psi") for f in result.summary["model"]["fields"])
 
 
 def test_only_the_effects_asked_for_are_solved():
@@ -46,7 +46,7 @@ def test_only_the_effects_asked_for_are_solved():
     )
     assert planar.summary["model"]["dofs"] == 9 * 4  # (rho, q) in the plane
     assert full.summary["model"]["dofs"] == 9 * 6
-    assert twisted.summary["model"]["dofs"] == 9 * 5
+    assert twisted.summary["model"]["dofs"] == 9 * 6  # + (psi, psi')
     assert planar.summary["tip"]["twist"] == full.summary["tip"]["twist"] == 0.0
     assert np.allclose(tip(planar), tip(full), atol=1e-12)
     assert np.allclose(tip(planar), tip(twisted), atol=1e-12)  # psi decouples from r here

@@ -30,6 +30,31 @@ class Quadrature:
     stabilisation: float = 0.1
 
 
+def energy_parts(
+    line: Centreline,
+    section: materials.TransverselyIsotropic,
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+) -> dict[str, ufl.Form]:
+    """The axial, bending and (with a twist field) torsion parts of :func:`stored_energy`."""
+    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    jac = line.jacobian
+    eps = kinematics.axial_strain(line.r_s)
+    k2 = kinematics.curvature_squared(line.r_s, line.r_ss)
+    parts = {"bending": materials.bending_energy(k2, section.EI) * jac * dx}
+    if line.psi_s is not None:
+        parts["torsion"] = materials.torsion_energy(line.psi_s, section.GJ) * jac * dx
+    axial = materials.axial_energy(eps, section.EA)
+    if quadrature.axial == "full":
+        parts["axial"] = axial * jac * dx
+        return parts
+    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
+    h = line.cell_length
+    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
+    parts["axial"] = beta * axial * jac * dx + (1 - beta) * axial * jac * dx2
+    return parts
+
+
 def stored_energy(
     line: Centreline,
     section: materials.TransverselyIsotropic,
@@ -54,17 +79,8 @@ def stored_energy(
     strain (the high-order remainder eps - Pi eps) costs only beta EA, vanishing as h -> 0.
     Thick cells (EA h^2 < c EI) are integrated fully.
     """
-    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
-    jac = line.jacobian
-    eps = kinematics.axial_strain(line.r_s)
-    k2 = kinematics.curvature_squared(line.r_s, line.r_ss)
-    density = materials.bending_energy(k2, section.EI)
-    if line.psi_s is not None:
-        density = density + materials.torsion_energy(line.psi_s, section.GJ)
-    axial = materials.axial_energy(eps, section.EA)
-    if quadrature.axial == "full":
-        return (density + axial) * jac * dx
-    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
-    h = line.cell_length
-    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
-    return (density + beta * axial) * jac * dx + (1 - beta) * axial * jac * dx2
+    parts = list(energy_parts(line, section, domain, quadrature).values())
+    total = parts[0]
+    for part in parts[1:]:
+        total = total + part
+    return total

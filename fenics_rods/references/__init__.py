@@ -2,6 +2,15 @@
 
 from __future__ import annotations
 
+from fenics_rods.references.beams import (
+    axial_clamped_free,
+    euler_bernoulli_clamped_free_beta,
+    pinned_pinned_beam_column,
+    rayleigh_clamped_free,
+    rayleigh_clamped_free_matrix,
+    rayleigh_pinned_pinned,
+    torsional_clamped_free,
+)
 from fenics_rods.references.closed_forms import (
     axial_pull_tip,
     elastica_inextensible,
@@ -21,4 +30,11 @@ __all__ = [
     "helix_under_end_moment",
     "rollup_centreline",
     "rollup_tip",
+    "axial_clamped_free",
+    "euler_bernoulli_clamped_free_beta",
+    "pinned_pinned_beam_column",
+    "rayleigh_clamped_free",
+    "rayleigh_clamped_free_matrix",
+    "rayleigh_pinned_pinned",
+    "torsional_clamped_free",
 ]

@@ -1,0 +1,47 @@
+"""Kinetic energy densities of the four-field principle (paper Section 5.3), pure UFL.
+
+With the velocity of the centreline r_dot, of the director d_dot and of the twist psi_dot:
+
+- "translational":  k = 1/2 A_rho |r_dot|^2
+- "rotary":         k = 1/2 A_rho |r_dot|^2 + 1/2 i_perp |d_dot|^2      (eq-ti-kinetic2)
+- "rotary+spin":    k = ... + 1/2 i_par psi_dot^2                      (eq-ti-kinetic-reg)
+
+"rotary" is the bending rotary inertia of a transversely isotropic section; the twist has no
+rate in it (torsion is quasistatic, with an infinite wave speed). "rotary+spin" adds the
+regularising spin energy, an approximation of the true spin energy of the section (Sections
+5.2-5.3) that makes the torsional problem hyperbolic. Linearised about a straight rod these give
+Rayleigh's beam equations for bending and the axial (and, with spin, torsional) wave equations
+(thm-k-linear).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+Expr = ufl.core.expr.Expr
+
+KINDS = ("translational", "rotary", "rotary+spin")
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """Section inertia per unit length: A_rho = rho A, i_perp = rho I, i_par = rho (I1 + I2)."""
+
+    kind: str
+    rho_a: Expr | float
+    i_perp: Expr | float | None = None
+    i_par: Expr | float | None = None
+
+
+def kinetic_energy_density(
+    inertia: Inertia, r_dot: Expr, d_dot: Expr | None, psi_dot: Expr | None
+) -> Expr:
+    """k(r_dot, d_dot, psi_dot) for the chosen kind (module docstring)."""
+    k = 0.5 * inertia.rho_a * ufl.dot(r_dot, r_dot)
+    if inertia.kind in ("rotary", "rotary+spin"):
+        k = k + 0.5 * inertia.i_perp * ufl.dot(d_dot, d_dot)
+    if inertia.kind == "rotary+spin":
+        k = k + 0.5 * inertia.i_par * psi_dot**2
+    return k

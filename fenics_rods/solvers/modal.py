@@ -1,0 +1,148 @@
+"""Vibration modes: the generalised eigenproblem K x = omega^2 M x with SLEPc (shift-and-invert).
+
+K is the model's Jacobian at its current state (the reference, or a solved static state: then
+the modes are pre-stressed) and M the second derivative of its kinetic energy. Supports enter
+as rows of the identity in K and of zero in M, so their eigenvalues are infinite and never
+found by shift-and-invert about a finite target. Measured on a clamped-free beam (notes):
+fourth-order convergence of the Euler-Bernoulli frequencies.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem.petsc import assemble_matrix
+from mpi4py import MPI
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+from fenics_rods.errors import ConvergenceError
+
+log = logging.getLogger(__name__)
+
+PREFIX = "rods_modal_"
+
+
+def default_options(comm_size: int) -> dict[str, str | int | float]:
+    """EPS/ST options of the modal solver (overridable with the prefix rods_modal_)."""
+    return {
+        "eps_type": "krylovschur",
+        "eps_tol": 1e-12,
+        "eps_max_it": 500,
+        "st_type": "sinvert",
+        "st_ksp_type": "preonly",
+        "st_pc_type": "lu",
+        "st_pc_factor_mat_solver_type": "mumps",
+    }
+
+
+@dataclass
+class ModalResult:
+    """Eigenpairs, sorted by omega^2."""
+
+    omega_squared: np.ndarray
+    modes: list[fem.Function]
+    symmetric: bool
+    solve_time: float
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Angular frequencies sqrt(omega^2) (negative omega^2, an unstable state, gives nan)."""
+        with np.errstate(invalid="ignore"):
+            return np.where(self.omega_squared >= 0, np.sqrt(self.omega_squared), np.nan)
+
+
+def solve_modes(
+    stiffness: ufl.Form,
+    mass: ufl.Form,
+    bcs: list[fem.DirichletBC],
+    space: fem.FunctionSpace,
+    count: int,
+    petsc_options: dict | None = None,
+    target: float = 0.0,
+) -> ModalResult:
+    """The ``count`` eigenpairs with omega^2 nearest ``target`` (M-normalised modes).
+
+    Raises:
+        ConvergenceError: SLEPc found fewer than ``count`` converged pairs.
+    """
+    comm = space.mesh.comm
+    t0 = time.perf_counter()
+    K = assemble_matrix(fem.form(stiffness), bcs=bcs, diag=1.0)
+    K.assemble()
+    M = assemble_matrix(fem.form(mass), bcs=bcs, diag=0.0)
+    M.assemble()
+    symmetric = bool(K.isSymmetric(1e-9 * K.norm(PETSc.NormType.INFINITY)))
+
+    options = default_options(comm.size) | (petsc_options or {})
+    opts = PETSc.Options()
+    for key, value in options.items():
+        opts[PREFIX + key] = value
+    eps = SLEPc.EPS().create(comm)
+    eps.setOptionsPrefix(PREFIX)
+    eps.setOperators(K, M)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
+    eps.setDimensions(count)
+    eps.setTarget(target)
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    eps.getST().setShift(target)
+    eps.setFromOptions()
+    for key in options:
+        del opts[PREFIX + key]
+    eps.solve()
+    nconv = eps.getConverged()
+    if nconv < count:
+        eps.destroy()
+        K.destroy()
+        M.destroy()
+        raise ConvergenceError(
+            f"SLEPc converged {nconv} of {count} modes (reason {eps.getConvergedReason()}): "
+            "raise rods_modal_eps_max_it or ask for fewer modes"
+        )
+    values, modes = [], []
+    vr = K.createVecRight()
+    for i in range(nconv):
+        value = eps.getEigenpair(i, vr)
+        mode = fem.Function(space, name=f"mode_{i + 1}")
+        mode.x.petsc_vec.array[:] = vr.array_r
+        mode.x.scatter_forward()
+        values.append(value.real)
+        modes.append(mode)
+    eps.destroy()
+    K.destroy()
+    M.destroy()
+    vr.destroy()
+    order = np.argsort(values)[:count]
+    log.info("%d modes in %.3f s", count, time.perf_counter() - t0)
+    return ModalResult(
+        np.array(values)[order], [modes[i] for i in order], symmetric, time.perf_counter() - t0
+    )
+
+
+def mode_fractions(
+    modes: list[fem.Function], placeholder: fem.Function, measures: dict[str, ufl.Form]
+) -> list[dict[str, float]]:
+    """Normalised values of scalar forms of a mode, e.g. the model's motion measures.
+
+    ``measures`` are written in ``placeholder``; each mode is copied into it in turn.
+    """
+    comm = placeholder.function_space.mesh.comm
+    forms = {name: fem.form(m) for name, m in measures.items()}
+    shares = []
+    for mode in modes:
+        placeholder.x.array[:] = mode.x.array
+        values = {n: comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for n, f in forms.items()}
+        total = sum(abs(v) for v in values.values()) or 1.0
+        shares.append({name: abs(v) / total for name, v in values.items()})
+    return shares
+
+
+def classify(share: dict[str, float]) -> str:
+    """The name holding more than 90 % of a mode's share, else "mixed"."""
+    name, value = max(share.items(), key=lambda kv: kv[1])
+    return name if value > 0.9 else "mixed"

@@ -1,0 +1,141 @@
+"""Vibration modes (SLEPc) of the four-field kinetic energies against beam theory."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scenes import cantilever
+
+from fenics_rods.references.beams import (
+    axial_clamped_free,
+    pinned_pinned_beam_column,
+    rayleigh_clamped_free,
+    torsional_clamped_free,
+)
+from fenics_rods.runner import run
+from fenics_rods.scene import parse_scene
+
+
+def modes(data: dict, out_dir=None) -> dict:
+    result = run(parse_scene(data), out_dir=out_dir)
+    assert result.converged
+    return result.summary
+
+
+def distinct(values: list[float], kinds: list[str], kind: str, n: int) -> np.ndarray:
+    """The first n distinct frequencies of a kind (bending modes come in pairs)."""
+    out: list[float] = []
+    for w, k in zip(values, kinds, strict=True):
+        if k == kind and (not out or abs(w - out[-1]) > 1e-6 * w):
+            out.append(w)
+    assert len(out) >= n, (values, kinds)
+    return np.array(out[:n])
+
+
+@pytest.mark.parametrize("slenderness", [20.0, 100.0, math.inf])
+def test_rayleigh_and_euler_bernoulli_clamped_free(slenderness):
+    """omega L^2 sqrt(rho A/EI) of the first four bending modes to 1e-6 at 64 elements."""
+    inertia = "translational" if math.isinf(slenderness) else "rotary"
+    i_perp = 1e-4 if math.isinf(slenderness) else slenderness**-2  # r_g^2 (unused if transl.)
+    data = cantilever(
+        64,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": i_perp}},
+        analysis={"type": "modal", "modes": 10},
+        effects={"inertia": inertia},
+    )
+    summary = modes(data)
+    m = summary["modes"]
+    omega = distinct(m["omega"], m["kind"], "bending", 4)
+    ref = rayleigh_clamped_free(slenderness, 4)
+    rel = np.abs(omega - ref) / ref
+    print(f"L/r_g = {slenderness}: {omega} vs {ref}, relative errors {rel}")
+    assert np.all(rel < 1e-6)
+    assert summary["model"]["inertia"] == inertia
+    assert m["about"] == "reference state"
+
+
+def test_axial_frequencies():
+    EA, rho_a = 300.0, 2.0
+    data = cantilever(
+        64,
+        EA=EA,
+        rod={"inertia": {"rhoA": rho_a}},
+        analysis={"type": "modal", "modes": 16},
+    )
+    m = modes(data)["modes"]
+    omega = distinct(m["omega"], m["kind"], "axial", 2)
+    ref = axial_clamped_free(2, 1.0, EA, rho_a)
+    assert np.allclose(omega, ref, rtol=1e-6)
+
+
+def test_torsional_frequencies_need_the_spin_inertia():
+    GJ, i_par = 0.6, 0.01
+    data = cantilever(
+        64,
+        GJ=GJ,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4, "i_par": i_par}},
+        analysis={"type": "modal", "modes": 12},
+        effects={"torsion": True, "inertia": "rotary+spin"},
+    )
+    m = modes(data)["modes"]
+    omega = distinct(m["omega"], m["kind"], "torsional", 2)
+    assert np.allclose(omega, torsional_clamped_free(2, 1.0, GJ, i_par), rtol=1e-6)
+    # without the spin term the twist has no inertia: no torsional modes at all
+    data["effects"]["inertia"] = "rotary"
+    assert "torsional" not in modes(data)["modes"]["kind"]
+
+
+def test_prestressed_modes_of_a_compressed_column():
+    """Pinned-pinned, end pushed in by delta: P = EA delta/L, omega_1^2 ~ (1 - P/P_cr)."""
+    EA, EI = 1e6, 1.0
+    p_cr = math.pi**2 * EI
+    P = 0.6 * p_cr
+    delta = P / EA
+    data = cantilever(
+        64,
+        EA=EA,
+        rod={"inertia": {"rhoA": 1.0}},
+        analysis={"type": "modal", "modes": 4},
+    )
+    data["bc"] = [
+        {"end": "start", "type": "pinned"},
+        {"end": "end", "type": "pinned", "position": [1.0 - delta, 0.0, 0.0]},
+    ]
+    m = modes(data)["modes"]
+    assert m["about"] == "static state"
+    omega = distinct(m["omega"], m["kind"], "bending", 2)
+    ref = pinned_pinned_beam_column(2, 1.0, EI, 1.0, P)
+    # the beam-column formula neglects the axial strain P/EA ~ 6e-6 of the pre-stressed state
+    assert np.allclose(omega, ref, rtol=5e-5)
+
+
+def test_modal_run_from_the_cli(tmp_path):
+    scene = tmp_path / "modes.toml"
+    scene.write_text(
+        "[rod]\nlength = 1.0\nelements = 32\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+        "[rod.inertia]\nrhoA = 1.0\ni_perp = 0.0025\n"
+        '[[bc]]\nend = "start"\ntype = "clamped"\n'
+        '[analysis]\ntype = "modal"\nmodes = 4\n'
+    )
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["modes"]["kind"][:2] == ["bending", "bending"]
+    assert len(summary["modes"]["frequency_hz"]) == 4
+    for name in ("modes.csv", "modes.xdmf", "modes.h5", "rod.png"):
+        assert (out / name).is_file(), name
+    assert 'Name="mode_displacement"' in (out / "modes.xdmf").read_text()
+    assert Path(out / "modes.csv").read_text().count("\n") == 5
