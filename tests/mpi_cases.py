@@ -55,6 +55,19 @@ CASES = {
 }
 
 
+CASES["modes"] = (
+    cantilever(
+        48,
+        GJ=0.5,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 2.5e-3, "i_par": 5e-3}},
+        analysis={"type": "modal", "modes": 8},
+        effects={"torsion": True, "inertia": "rotary+spin"},
+        loads=[{"type": "force", "end": "end", "value": [0.0, 0.0, 0.5]}],
+    ),
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -65,6 +78,7 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "tip": result.summary["tip"],
         "iterations": result.summary["newton_iterations"],
         "vertices": None if nodal is None else nodal["r"].tolist(),
+        "omega": result.summary.get("modes", {}).get("omega"),
     }
     return out
 

@@ -34,6 +34,9 @@ def test_two_ranks_match_serial(parallel, name):
     assert math.isclose(par["tip"]["twist"], serial["tip"]["twist"], abs_tol=1e-10)
     diff = np.max(np.abs(np.array(par["vertices"]) - np.array(serial["vertices"])))
     assert diff <= 1e-10
+    if serial["omega"] is not None:  # a pre-stressed modal case
+        # the pre-stressed states agree to ~1e-10 (Newton's step test), the frequencies to 1e-9
+        assert np.allclose(par["omega"], serial["omega"], rtol=1e-9, atol=0)
 
 
 def test_graded_flipped_mesh_on_two_ranks_is_exact(parallel):
