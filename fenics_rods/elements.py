@@ -138,7 +138,7 @@ class Centreline:
 
 
 def centreline(
-    u: fem.Function,
+    u: fem.Function | ufl.core.expr.Expr,
     layout: Layout,
     xi: fem.Function,
     arclength: fem.Function,
@@ -149,7 +149,8 @@ def centreline(
     """Hermite interpolant of the nodal unknowns ``u`` in the arc length (see module docs).
 
     Args:
-        u: nodal unknowns (rho, q[, psi]) in :func:`nodal_space`.
+        u: nodal unknowns (rho, q[, psi]) in :func:`nodal_space`, or any UFL expression of
+            them (the interpolant is linear in u).
         layout: the nodal layout of ``u``.
         xi: reference coordinate from :func:`reference_coordinate`.
         arclength: P1 field of the reference arc length S at the vertices.
@@ -157,7 +158,7 @@ def centreline(
         frame: the constant 3 x dim matrix Q of the position coordinates.
         offset: the constant point o, r = o + Q rho.
     """
-    domain = u.function_space.mesh
+    domain = xi.function_space.mesh
     dim = layout.dim
     du = _cell_jump(u, domain)
     u0 = u - xi * du

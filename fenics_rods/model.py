@@ -104,6 +104,8 @@ class FourFieldStatics:
         }
         gj = fem.Constant(domain, default_scalar_type(GJ)) if with_twist else None
         section = materials.TransverselyIsotropic(stiff["EA"], stiff["EI"], gj)
+        self.section = section
+        self.load_specs = list(load_specs)
         self.line = elements.centreline(
             self.u, self.layout, self.xi, rod.arclength, self.basis, self.frame, self.offset
         )
@@ -112,6 +114,7 @@ class FourFieldStatics:
         self.energy = four_field.stored_energy(self.line, section, domain, quadrature)
         v = ufl.TestFunction(self.space)
         work = self._external_work(load_specs, v, quadrature.degree)
+        self.external_work = work
         self.residual = ufl.derivative(self.energy, self.u, v) - work
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
 
@@ -138,11 +141,28 @@ class FourFieldStatics:
         psi0 = np.zeros(s.size) if self.with_twist else None
         elements.set_nodal(self.u, self.layout, rho0, q0, psi0)
 
-    def _external_work(self, load_specs: list[LoadSpec], v: ufl.Argument, degree: int) -> ufl.Form:
+    def line_of(self, nodal: ufl.core.expr.Expr, linear: bool = False) -> elements.Centreline:
+        """The Hermite centreline of another nodal field (or expression) of this model.
+
+        With ``linear`` the offset o is left out: r = Q rho, the linear part of the map, for
+        increments, velocities and test functions.
+        """
+        offset = ufl.as_vector([0.0, 0.0, 0.0]) if linear else self.offset
+        return elements.centreline(
+            nodal, self.layout, self.xi, self.rod.arclength, self.basis, self.frame, offset
+        )
+
+    def _external_work(
+        self,
+        load_specs: list[LoadSpec],
+        v: ufl.Argument,
+        degree: int,
+        line: elements.Centreline | None = None,
+    ) -> ufl.Form:
         domain = self.rod.mesh
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
         ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
-        line, lam = self.line, self.load_factor
+        line, lam = line or self.line, self.load_factor
         dr = ufl.derivative(line.r, self.u, v)
         dr_nodal = ufl.derivative(line.r_nodal, self.u, v)
         dr_s_nodal = ufl.derivative(line.r_s_nodal, self.u, v)
@@ -217,6 +237,102 @@ class FourFieldStatics:
             psi = ufl.derivative(self.line.psi, self.u, mode)
             out["torsional"] = inertia.i_par * psi**2 * jac * dx
         return out
+
+    # -- dynamics ------------------------------------------------------------------------
+    def _inertia_form(self, z: ufl.core.expr.Expr, v: ufl.Argument, inertia: kinetic.Inertia):
+        """int A_rho Dr[z].Dr[v] (+ i_par Dpsi[z] Dpsi[v]): the constant mass of the scheme."""
+        degree = max(6, self.quadrature.degree)
+        dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": degree})
+        # the interpolant is affine in the nodal values (r = o + Q rho): Dr[z] = Q rho(z)
+        line_z, line_v = self.line_of(z, linear=True), self.line_of(v, linear=True)
+        form = inertia.rho_a * ufl.dot(line_z.r, line_v.r)
+        if inertia.kind == "rotary+spin" and self.with_twist:
+            form = form + inertia.i_par * line_z.psi * line_v.psi
+        return form * self.line.jacobian * dx
+
+    def energy_step_forms(
+        self,
+        start: fem.Function,
+        velocity: fem.Function,
+        dt: fem.Constant,
+        inertia: kinetic.Inertia,
+    ) -> tuple[ufl.Form, ufl.Form]:
+        """Residual and Jacobian of one energy-conserving step, in the midpoint unknowns.
+
+        With u_m = self.u the midpoint state, u_1 = 2 u_m - u_0 and v_1 = 4 (u_m - u_0)/dt -
+        v_0, the step is M (v_1 - v_0)/dt + DG(u_0, u_1) = F_ext(u_m): the discrete gradient
+        DG (fenics_rods.forms.four_field.discrete_gradient) makes the stored energy change
+        exact and the constant mass M makes the kinetic energy change exact, so their sum is
+        conserved to the Newton tolerance without loads; dead loads do work F.(r_1 - r_0).
+        Needs a constant mass: inertia "translational" (psi, if a field, is massless).
+        """
+        v = ufl.TestFunction(self.space)
+        end = 2 * self.u - start
+        z = 4 * (self.u - start) / dt**2 - 2 * velocity / dt
+        dgrad = four_field.discrete_gradient(
+            self.line_of(start),
+            self.line_of(end),
+            self.line,
+            lambda e: ufl.derivative(e, self.u, v),
+            self.section,
+            self.rod.mesh,
+            self.quadrature,
+        )
+        residual = self._inertia_form(z, v, inertia) + dgrad - self.external_work
+        return residual, ufl.derivative(residual, self.u, ufl.TrialFunction(self.space))
+
+    def alpha_forms(
+        self,
+        velocity: fem.Function,
+        acceleration: fem.Function,
+        shifts: tuple[fem.Constant, fem.Constant],
+        inertia: kinetic.Inertia,
+    ) -> tuple[ufl.Form, ufl.Form]:
+        """Euler-Lagrange residual of L = T(u, u_dot) - V(u) and its TS Jacobian.
+
+        R = d/dt (dT/du_dot) - dT/du + dV/du - F_ext, with d/dt (dT/du_dot) = D_u p[u_dot] +
+        D_u_dot p[u_ddot], p = dT/du_dot: the gyroscopic terms of the rotary inertia come out
+        of ufl.derivative. Jacobian: dR/du + v_shift dR/du_dot + a_shift dR/du_ddot (PETSc TS).
+        """
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        energy = self.kinetic_energy(velocity, inertia)
+        momentum = ufl.derivative(energy, velocity, v)
+        residual = (
+            ufl.derivative(momentum, self.u, velocity)
+            + ufl.derivative(momentum, velocity, acceleration)
+            - ufl.derivative(energy, self.u, v)
+            + self.residual
+        )
+        v_shift, a_shift = shifts
+        jacobian = (
+            ufl.derivative(residual, self.u, du)
+            + v_shift * ufl.derivative(residual, velocity, du)
+            + a_shift * ufl.derivative(residual, acceleration, du)
+        )
+        return residual, jacobian
+
+    def work_of_dead_forces(self) -> ufl.Form:
+        """int f.(r - r0) + sum F.(r(end) - r0(end)): the work of the dead forces (at lambda)."""
+        domain = self.rod.mesh
+        dx = ufl.Measure(
+            "dx", domain=domain, metadata={"quadrature_degree": self.quadrature.degree}
+        )
+        ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
+        x = ufl.SpatialCoordinate(domain)
+        lam = self.load_factor
+        work = fem.Constant(domain, default_scalar_type(0.0)) * dx
+        for spec in self.load_specs:
+            if spec.type not in ("force", "distributed_force", "gravity"):
+                continue
+            value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
+            if spec.type == "force":
+                work += lam * ufl.dot(value, self.line.r_nodal - x) * ds(_TAGS[spec.end])
+                continue
+            if spec.type == "gravity":
+                value = fem.Constant(domain, default_scalar_type(self.mass_per_length)) * value
+            # the reference centreline is the straight mesh line: r0 = x at every point
+            work += lam * ufl.dot(value, self.line.r - x) * self.line.jacobian * dx
+        return work
 
     def mode_expressions(self, mode: fem.Function) -> dict[str, ufl.core.expr.Expr]:
         """Vertex fields of a mode shape: the displacement Dr[mode] and the twist."""

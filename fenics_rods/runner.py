@@ -15,7 +15,7 @@ from fenics_rods import DOLFINX_VERSION, __version__, elements, io
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
-from fenics_rods.meshes.interval import Orientation
+from fenics_rods.meshes.interval import Orientation, RodMesh
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
@@ -58,14 +58,24 @@ def model_report(scene: Scene) -> dict:
     }
 
 
-def build_model(
-    scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, orientation: Orientation = "forward"
-) -> FourFieldStatics:
-    """Mesh and discretised model of a scene."""
+def build_mesh(scene: Scene, comm: MPI.Comm, orientation: Orientation = "forward") -> RodMesh:
+    """The interval mesh of a scene's straight reference rod."""
     rod = scene.rod
     curve = StraightCentreline(np.array(rod.origin), np.array(rod.direction), rod.length)
     s = graded_parameters(rod.length, rod.elements, rod.grading)
-    mesh = create_rod_mesh(comm, curve, s, orientation)
+    return create_rod_mesh(comm, curve, s, orientation)
+
+
+def build_model(
+    scene: Scene,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+    orientation: Orientation = "forward",
+    loads: tuple | None = None,
+    mesh: RodMesh | None = None,
+) -> FourFieldStatics:
+    """Mesh and discretised model of a scene (with other loads, on a given mesh, if asked)."""
+    rod = scene.rod
+    mesh = mesh if mesh is not None else build_mesh(scene, comm, orientation)
     stiff = rod.stiffness
     quad = Quadrature(scene.discretisation.quadrature_degree, scene.discretisation.axial)
     return FourFieldStatics(
@@ -74,7 +84,7 @@ def build_model(
         stiff.EI,
         stiff.GJ,
         list(scene.bcs),
-        list(scene.loads),
+        list(scene.loads if loads is None else loads),
         scene.torsion_active,
         quad,
         mass_per_length=rod.rhoA,
@@ -121,6 +131,8 @@ def run(
     """
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
+    if scene.analysis.type == "dynamic":
+        return _run_dynamic(scene, model, out_dir, comm, orientation, t_start)
     static_options, modal_options = _split_options(scene.petsc_options)
     solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
@@ -206,6 +218,44 @@ def run(
         )
         files = {n: out / n for n in names}
     return RunResult(result.converged, model, result, summary, history, files)
+
+
+def _run_dynamic(
+    scene: Scene,
+    model: FourFieldStatics,
+    out_dir: str | Path | None,
+    comm: MPI.Comm,
+    orientation: Orientation,
+    t_start: float,
+) -> RunResult:
+    """A dynamic run (fenics_rods.runner_dynamics) with the common summary and files."""
+    from fenics_rods.runner_dynamics import run_dynamic
+
+    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, orientation)
+    tip = model.end_state("end")
+    summary = {
+        "converged": ok,
+        "message": parts.pop("message"),
+        "model": model_report(scene) | {"dofs": model.dofs, "inertia": scene.inertia},
+        "tip": {"position": tip["position"], "director": tip["director"], "twist": tip["twist"]},
+    } | parts
+    summary["wall_time_s"]["total"] = time.perf_counter() - t_start
+    summary["scene"] = scene.describe()
+    files: dict[str, Path] = {}
+    stage = staged.get("stage")
+    if stage is not None:
+        rendered = scene.output.png and _render(model, comm, stage.path("rod.png"), scene)
+        if comm.rank == 0:
+            io.write_json(stage.path("summary.json"), summary)
+        stage.commit()
+        out = Path(out_dir)
+        names = ["summary.json", "history.csv"] + (
+            ["rod.xdmf", "rod.h5"] if scene.output.xdmf else []
+        )
+        names += ["rod.png"] if rendered else []
+        files = {n: out / n for n in names}
+    empty = StaticResult(ok, [], summary["newton_iterations"], 0, 0.0, 0.0)
+    return RunResult(ok, model, empty, summary, history, files)
 
 
 def _split_options(options: dict) -> tuple[dict, dict]:

@@ -40,8 +40,9 @@ VECTOR_LOADS = ("force", "moment", "distributed_force", "gravity")
 TORSION_LOADS = ("torque", "distributed_torque")
 SHAPES = ("circle", "annulus", "rectangle", "square")
 AXIAL = ("reduced", "full")
-ANALYSES = ("static", "modal")
-PLANNED_ANALYSES = ("dynamic",)
+ANALYSES = ("static", "modal", "dynamic")
+INTEGRATORS = ("energy", "alpha")
+INITIAL_STATES = ("reference", "static")
 INERTIA = ("auto", "translational", "rotary", "rotary+spin")
 QUADRATURE_DEGREES = (2, 30)
 #: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
@@ -53,7 +54,18 @@ SQUARE_TORSION = 0.140577014955
 #: Relative tolerance of the planarity test that admits dead end moments.
 PLANAR_TOL = 1e-12
 
-_TOP_KEYS = ("rod", "bc", "load", "effects", "analysis", "discretisation", "solver", "output")
+_TOP_KEYS = (
+    "rod",
+    "bc",
+    "load",
+    "initial",
+    "effects",
+    "analysis",
+    "discretisation",
+    "solver",
+    "output",
+)
+_INITIAL_KEYS = ("state", "load", "velocity")
 _ROD_KEYS = (
     "length",
     "elements",
@@ -77,7 +89,17 @@ _INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
 _BC_KEYS = ("end", "type", "position", "direction", "twist")
 _LOAD_KEYS = ("type", "end", "value")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia")
-_ANALYSIS_KEYS = ("type", "load_steps", "max_step_cuts", "modes")
+_ANALYSIS_KEYS = (
+    "type",
+    "load_steps",
+    "max_step_cuts",
+    "modes",
+    "t_end",
+    "dt",
+    "integrator",
+    "rho_inf",
+    "output_every",
+)
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
@@ -210,6 +232,27 @@ class Analysis:
     load_steps: int
     max_step_cuts: int
     modes: int = 6
+    t_end: float | None = None
+    dt: float | None = None
+    integrator: str = "energy"
+    rho_inf: float = 0.8
+    output_every: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class Initial:
+    """Initial conditions of a dynamic analysis.
+
+    Attributes:
+        state: "reference", or "static": the static equilibrium under ``loads`` (released at
+            t = 0, when the scene's own loads act instead).
+        loads: the loads of the static pre-solve.
+        velocity: a uniform initial velocity of the centreline, or None (at rest).
+    """
+
+    state: str = "reference"
+    loads: tuple[Load, ...] = ()
+    velocity: Vec3 | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,13 +308,14 @@ class Scene:
     solver_options: Mapping[str, SolverValue] = field(hash=False)
     output: Output
     source: str = "<dict>"
+    initial: Initial = Initial()
 
     @property
     def torsion_active(self) -> bool:
         """Whether the twist psi is a field of the problem (effects.torsion resolved)."""
         if isinstance(self.effects.torsion, bool):
             return self.effects.torsion
-        return _torsion_demand(self.loads, self.bcs) is not None
+        return _torsion_demand(self.loads + self.initial.loads, self.bcs) is not None
 
     @property
     def plane_normal(self) -> Vec3 | None:
@@ -283,10 +327,12 @@ class Scene:
         """
         if self.effects.planar is False:
             return None
-        has_moment = any(ld.type == "moment" for ld in self.loads)
-        if self.analysis.type == "modal" and self.effects.planar == "auto" and not has_moment:
-            return None  # vibration modes are three-dimensional
-        return _scene_plane(self.rod, self.bcs, self.loads)
+        loads = self.loads + self.initial.loads
+        has_moment = any(ld.type == "moment" for ld in loads)
+        moving = self.analysis.type in ("modal", "dynamic")
+        if moving and self.effects.planar == "auto" and not has_moment:
+            return None  # vibration modes and motions are three-dimensional
+        return _scene_plane(self.rod, self.bcs, loads)
 
     @property
     def inertia(self) -> str | None:
@@ -299,6 +345,8 @@ class Scene:
             return None
         if self.effects.inertia != "auto":
             return self.effects.inertia
+        if self.analysis.type == "dynamic" and self.analysis.integrator == "energy":
+            return "translational"
         if self.torsion_active and self.rod.i_par is not None and self.rod.i_perp is not None:
             return "rotary+spin"
         return "rotary" if self.rod.i_perp is not None else "translational"
@@ -437,17 +485,21 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     rod = _parse_rod(data["rod"])
     bcs = _parse_bcs(data.get("bc", []))
     loads = _parse_loads(data.get("load", []))
+    initial = _parse_initial(data.get("initial", {}))
     effects = _parse_effects(data.get("effects", {}))
     analysis = _parse_analysis(data.get("analysis", {}))
     discretisation = _parse_discretisation(data.get("discretisation", {}))
     solver_options = _parse_solver(data.get("solver", {}))
     output = _parse_output(data.get("output", {}))
 
-    torsion = _check_torsion(rod, bcs, loads, effects)
+    every_load = loads + initial.loads
+    if initial != Initial() and analysis.type != "dynamic":
+        raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
+    torsion = _check_torsion(rod, bcs, every_load, effects)
     _check_supports(bcs, torsion)
-    _check_mass(rod, loads)
-    _check_planar(rod, bcs, loads)
-    _check_planar_effect(rod, bcs, loads, effects)
+    _check_mass(rod, every_load)
+    _check_planar(rod, bcs, every_load)
+    _check_planar_effect(rod, bcs, every_load, effects)
     _check_inertia(rod, effects, analysis, torsion)
 
     return Scene(
@@ -460,6 +512,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         solver_options=MappingProxyType(solver_options),
         output=output,
         source=str(source),
+        initial=initial,
     )
 
 
@@ -669,13 +722,26 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
     return found.get("start", free["start"]), found.get("end", free["end"])
 
 
-def _parse_loads(value: object) -> tuple[Load, ...]:
-    entries = _array_of_tables(value, "load")
+def _parse_initial(value: object) -> Initial:
+    table = _table(value, "initial")
+    _check_keys(table, "initial", _INITIAL_KEYS)
+    state = _choice(table.get("state", "reference"), "initial.state", INITIAL_STATES)
+    loads = _parse_loads(table.get("load", []), "initial.load")
+    if loads and state != "static":
+        raise SceneError("initial.load", 'is used only with initial.state = "static"')
+    velocity = None
+    if "velocity" in table:
+        velocity = _vector(table["velocity"], "initial.velocity")
+    return Initial(state=state, loads=loads, velocity=velocity)
+
+
+def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
+    entries = _array_of_tables(value, prefix)
     loads = []
     types = ", ".join(f'"{t}"' for t in LOAD_TYPES)
     ends = ", ".join(f'"{e}"' for e in ENDS)
     for k, raw in enumerate(entries):
-        key = f"load[{k}]"
+        key = f"{prefix}[{k}]"
         table = _table(raw, key)
         _check_keys(table, key, _LOAD_KEYS)
         kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES)
@@ -717,12 +783,7 @@ def _parse_analysis(value: object) -> Analysis:
     kind = table.get("type", "static")
     if not isinstance(kind, str) or kind not in ANALYSES:
         allowed = ", ".join(f'"{a}"' for a in ANALYSES)
-        planned = " and ".join(f'"{a}"' for a in PLANNED_ANALYSES)
-        verb = "is" if len(PLANNED_ANALYSES) == 1 else "are"
-        raise SceneError(
-            "analysis.type",
-            f"must be {allowed} ({planned} {verb} planned, not available yet), got {_show(kind)}",
-        )
+        raise SceneError("analysis.type", f"must be {allowed}, got {_show(kind)}")
     steps = _integer(
         table.get("load_steps", 1), "analysis.load_steps", "an integer >= 1", lambda n: n >= 1
     )
@@ -735,7 +796,34 @@ def _parse_analysis(value: object) -> Analysis:
     modes = _integer(table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1)
     if "modes" in table and kind != "modal":
         raise SceneError("analysis.modes", 'is used only with analysis.type = "modal"')
-    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts, modes=modes)
+    dynamic = {}
+    if kind == "dynamic":
+        for name in ("t_end", "dt"):
+            dynamic[name] = _real(
+                _required(table, name, "analysis", _POSITIVE), f"analysis.{name}", _POSITIVE, _pos
+            )
+        dynamic["integrator"] = _choice(
+            table.get("integrator", "energy"), "analysis.integrator", INTEGRATORS
+        )
+        dynamic["rho_inf"] = _real(
+            table.get("rho_inf", 0.8),
+            "analysis.rho_inf",
+            "a number in [0, 1]",
+            lambda x: 0.0 <= x <= 1.0,
+        )
+        dynamic["output_every"] = _integer(
+            table.get("output_every", 1),
+            "analysis.output_every",
+            "an integer >= 1",
+            lambda n: n >= 1,
+        )
+        if dynamic["dt"] > dynamic["t_end"]:
+            raise SceneError("analysis.dt", f"must not exceed t_end = {_show(dynamic['t_end'])}")
+    else:
+        for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
+            if name in table:
+                raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
+    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts, modes=modes, **dynamic)
 
 
 def _parse_discretisation(value: object) -> Discretisation:
@@ -888,6 +976,16 @@ def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | N
 def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
     if analysis.type == "static":
         return
+    if (
+        analysis.type == "dynamic"
+        and analysis.integrator == "energy"
+        and effects.inertia not in ("auto", "translational")
+    ):
+        raise SceneError(
+            "effects.inertia",
+            'integrator = "energy" conserves energy with the constant mass of inertia = '
+            f'"translational"; for "{effects.inertia}" use analysis.integrator = "alpha"',
+        )
     if rod.rhoA is None:
         raise SceneError(
             "rod.inertia.rhoA",

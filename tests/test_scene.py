@@ -556,11 +556,16 @@ BAD = [
     # effects, analysis, discretisation, solver, output
     ("torsion yes", [(("effects", "torsion"), "yes")], "effects.torsion", '"auto", true or false'),
     (
-        "dynamic",
-        [(("analysis", "type"), "dynamic")],
+        "dynamic without dt",
+        [(("analysis", "type"), "dynamic"), (("analysis", "t_end"), 1.0)],
+        "analysis.dt",
+        "required",
+    ),
+    (
+        "unknown analysis",
+        [(("analysis", "type"), "transient")],
         "analysis.type",
-        '"static"',
-        '"dynamic" is planned',
+        '"static", "modal", "dynamic"',
     ),
     ("steps 0", [(("analysis", "load_steps"), 0)], "analysis.load_steps", "integer >= 1"),
     ("steps float", [(("analysis", "load_steps"), 2.0)], "analysis.load_steps", "integer >= 1"),

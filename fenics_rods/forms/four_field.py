@@ -8,12 +8,14 @@ from ``ufl.derivative`` of V, and the Jacobian from differentiating once more.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import ufl
 
 from fenics_rods import kinematics, materials
 from fenics_rods.elements import Centreline
+from fenics_rods.forms import discrete_gradient as dg
 
 Expr = ufl.core.expr.Expr
 
@@ -84,3 +86,57 @@ def stored_energy(
     for part in parts[1:]:
         total = total + part
     return total
+
+
+def discrete_gradient(
+    start: Centreline,
+    end: Centreline,
+    mid: Centreline,
+    vary: Callable[[Expr], Expr],
+    section: materials.TransverselyIsotropic,
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+) -> ufl.Form:
+    """A symmetric discrete gradient of :func:`stored_energy` between two states.
+
+    The stored energy is a density of the invariants (a, b, c) = (r'.r', r''.r'', r'.r'')
+    and of tau = psi', all quadratic in the unknowns (fenics_rods.forms.discrete_gradient).
+    ``mid`` is the centreline of the midpoint state and ``vary`` its first variation (the
+    derivative with respect to the midpoint unknowns), so that the form evaluated at
+    v = u_1 - u_0 is exactly V(u_1) - V(u_0): the energy-conserving time step of Gonzalez's
+    type. The torsion energy is quadratic, so its midpoint derivative is already exact.
+    """
+    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    jac = mid.jacobian
+    i0 = kinematics.invariants(start.r_s, start.r_ss)
+    i1 = kinematics.invariants(end.r_s, end.r_ss)
+    im = kinematics.invariants(mid.r_s, mid.r_ss)
+    di = [vary(i) for i in im]
+
+    EI, EA = section.EI, section.EA
+
+    def bending(k: int, args: list[Expr], new: Expr) -> Expr:
+        # W = EI/2 (b/a - c^2/a^2): divided differences in a, b, c in closed form
+        a, b, c = args
+        if k == 0:
+            return 0.5 * EI * (-b / (a * new) + c**2 * (a + new) / (a**2 * new**2))
+        if k == 1:
+            return 0.5 * EI / a
+        return -0.5 * EI * (c + new) / a**2
+
+    def axial(k: int, args: list[Expr], new: Expr) -> Expr:
+        # W = EA/2 (sqrt(a) - 1)^2: [W(a1) - W(a0)]/(a1 - a0) = EA/2 (1 - 2/(sqrt a0 + sqrt a1))
+        return 0.5 * EA * (1 - 2 / (ufl.sqrt(args[0]) + ufl.sqrt(new)))
+
+    quotients = dg.symmetric_quotients(bending, i0, i1)
+    form = sum(q * d for q, d in zip(quotients, di, strict=True)) * jac * dx
+    if mid.psi_s is not None:
+        form = form + section.GJ * mid.psi_s * vary(mid.psi_s) * jac * dx
+    (q_axial,) = dg.symmetric_quotients(axial, i0[:1], i1[:1])
+    axial_work = q_axial * di[0] * jac
+    if quadrature.axial == "full":
+        return form + axial_work * dx
+    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
+    h = mid.cell_length
+    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
+    return form + beta * axial_work * dx + (1 - beta) * axial_work * dx2

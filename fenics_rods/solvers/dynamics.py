@@ -1,0 +1,241 @@
+"""Time integration: an energy-conserving discrete-gradient step (SNES) and generalised-alpha
+for second-order systems (PETSc TSALPHA2). Both see forms and functions, never a principle.
+
+Measured on a stiff rod released from a 3D static deflection (../shared/FENICSX-NOTES.md): at
+dt = T1/20 the implicit midpoint rule, the trapezoidal rule and generalised-alpha with
+rho_inf = 1 blew up; rho_inf = 0.8 survived with 58 % energy loss; a discrete-gradient step
+kept |dE|/E0 at 1e-10. So the discrete gradient is the default for conservative scenes and
+generalised-alpha (rho_inf < 1) the choice for controlled numerical dissipation.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem.petsc import (
+    NonlinearProblem,
+    apply_lifting,
+    assemble_matrix,
+    assemble_vector,
+    create_matrix,
+    create_vector,
+    set_bc,
+)
+from petsc4py import PETSc
+
+from fenics_rods.solvers.convergence import FloorAwareTest
+from fenics_rods.solvers.statics import default_options
+
+log = logging.getLogger(__name__)
+
+PREFIX_ENERGY = "rods_dyn_energy_"
+PREFIX_ALPHA = "rods_dyn_alpha_"
+
+
+@dataclass
+class StepOutcome:
+    """One accepted time step (possibly made of cut sub-steps)."""
+
+    dt: float
+    iterations: int
+    rejected: int
+
+
+class EnergyIntegrator:
+    """The discrete-gradient step in midpoint unknowns (see FourFieldStatics.energy_step_forms).
+
+    Args:
+        u: the unknown: the midpoint state during a solve, the state between steps.
+        start, velocity: the state u_n and velocity v_n at the start of a step.
+        dt: the step size constant the forms are written with.
+        residual, jacobian: the step's forms.
+        bcs: supports (fixed in time).
+        petsc_options: SNES options under rods_dyn_energy_.
+        max_cuts: how often a step that does not converge may be halved.
+    """
+
+    def __init__(
+        self,
+        u: fem.Function,
+        start: fem.Function,
+        velocity: fem.Function,
+        dt: fem.Constant,
+        residual: ufl.Form,
+        jacobian: ufl.Form,
+        bcs: list[fem.DirichletBC],
+        petsc_options: dict | None = None,
+        max_cuts: int = 5,
+    ) -> None:
+        self.u, self.start, self.velocity, self.dt = u, start, velocity, dt
+        self.bcs = bcs
+        # The residual's round-off floor stops the iteration through the step test, as in
+        # statics; the energy error per step is then of the order floor x step, ~1e-12 here.
+        # Backtracking: from the predictor the stiff axial response makes full Newton steps
+        # overshoot (measured on a released cantilever: 8.4 iterations per step with "bt",
+        # 11 with "basic" and retries).
+        # No relative residual test: the initial residual is the predictor's (large axial)
+        # error, and 1e-10 of it left 1e-8 absolute, a measured energy drift of 1e-8 per 1000
+        # steps. Newton runs to the round-off floor (FloorAwareTest) or a tiny step.
+        options = default_options(u.function_space.mesh.comm.size) | {
+            "snes_rtol": 1e-15,
+            "snes_stol": 1e-12,
+            "snes_linesearch_type": "bt",
+        }
+        options |= petsc_options or {}
+        self.problem = NonlinearProblem(
+            residual,
+            u,
+            bcs=bcs,
+            J=jacobian,
+            petsc_options_prefix=PREFIX_ENERGY,
+            petsc_options=options,
+        )
+        self.snes = self.problem.solver
+        self.snes.setConvergenceTest(FloorAwareTest())
+        self.max_cuts = max_cuts
+
+    def _substep(self, dt: float) -> tuple[bool, int]:
+        """One step; Newton starts from u_m = u_0 + dt/2 v_0, then (if that fails) from u_0."""
+        u0 = self.u.x.array.copy()
+        w0 = self.velocity.x.array.copy()
+        self.start.x.array[:] = u0
+        self.dt.value = dt
+        its = 0
+        guesses = [u0 + 0.5 * dt * w0, u0]
+        for guess in guesses:
+            self.u.x.array[:] = guess
+            self.u.x.scatter_forward()
+            self.problem.solve()
+            its += self.snes.getIterationNumber()
+            ok = self.snes.getConvergedReason() > 0 and np.all(np.isfinite(self.u.x.array))
+            if ok:
+                break
+        if not ok:
+            self.u.x.array[:] = u0
+            self.u.x.scatter_forward()
+            return False, its
+        mid = self.u.x.array.copy()
+        self.u.x.array[:] = 2 * mid - u0
+        self.velocity.x.array[:] = 4 * (mid - u0) / dt - w0
+        self.u.x.scatter_forward()
+        self.velocity.x.scatter_forward()
+        return True, its
+
+    def step(self, dt: float, depth: int = 0) -> StepOutcome:
+        """Advance by dt; a failed step is redone as two halves (at most max_cuts deep)."""
+        ok, its = self._substep(dt)
+        if ok:
+            return StepOutcome(dt, its, 0)
+        if depth >= self.max_cuts:
+            raise RuntimeError(f"time step {dt:.3g} did not converge after {depth} cuts")
+        first = self.step(0.5 * dt, depth + 1)
+        second = self.step(0.5 * dt, depth + 1)
+        return StepOutcome(
+            dt, its + first.iterations + second.iterations, 1 + first.rejected + second.rejected
+        )
+
+    def destroy(self) -> None:
+        self.snes.destroy()
+
+
+class AlphaIntegrator:
+    """Generalised-alpha for M(u) u_tt + ... = F (PETSc TSALPHA2, spectral radius rho_inf)."""
+
+    def __init__(
+        self,
+        u: fem.Function,
+        velocity: fem.Function,
+        acceleration: fem.Function,
+        shifts: tuple[fem.Constant, fem.Constant],
+        residual: ufl.Form,
+        jacobian: ufl.Form,
+        bcs: list[fem.DirichletBC],
+        rho_inf: float,
+        dt: float,
+        petsc_options: dict | None = None,
+    ) -> None:
+        self.u, self.velocity, self.acceleration = u, velocity, acceleration
+        self.shifts, self.bcs = shifts, bcs
+        self.F = fem.form(residual)
+        self.J = fem.form(jacobian)
+        comm = u.function_space.mesh.comm
+        self.A = create_matrix(self.J)
+        self.b = create_vector(u.function_space)
+        self.ts = PETSc.TS().create(comm)
+        self.ts.setOptionsPrefix(PREFIX_ALPHA)
+        self.ts.setType("alpha2")
+        self.ts.setI2Function(self._function, self.b)
+        self.ts.setI2Jacobian(self._jacobian, self.A, self.A)
+        self.ts.setTime(0.0)
+        self.ts.setTimeStep(dt)
+        self.ts.setMaxTime(1e300)
+        self.ts.setMaxSteps(2**31 - 1)
+        self.ts.setExactFinalTime(PETSc.TS.ExactFinalTime.MATCHSTEP)
+        opts = PETSc.Options()
+        snes_defaults = default_options(comm.size) | {
+            "snes_stol": 1e-9,
+            "snes_linesearch_type": "bt",
+            "ts_max_snes_failures": -1,
+        }
+        # petsc4py's setAlphaRadius reaches TSALPHA, not TSALPHA2 (measured: no effect), so
+        # the spectral radius goes through the options database.
+        options = snes_defaults | {"ts_alpha_radius": rho_inf} | (petsc_options or {})
+        for key, value in options.items():
+            opts[PREFIX_ALPHA + key] = value
+        self.ts.setFromOptions()
+        self.ts.getSNES().setConvergenceTest(FloorAwareTest())
+        for key in options:
+            del opts[PREFIX_ALPHA + key]
+        self.x = u.x.petsc_vec.duplicate()
+        self.v = velocity.x.petsc_vec.duplicate()
+        u.x.petsc_vec.copy(self.x)
+        velocity.x.petsc_vec.copy(self.v)
+        self.ts.setSolution2(self.x, self.v)
+        self.ts.setUp()
+
+    @staticmethod
+    def _copy(vec: PETSc.Vec, f: fem.Function) -> None:
+        vec.copy(f.x.petsc_vec)
+        f.x.scatter_forward()
+
+    def _function(self, ts, t, x, xdot, xdotdot, F) -> None:
+        self._copy(x, self.u)
+        self._copy(xdot, self.velocity)
+        self._copy(xdotdot, self.acceleration)
+        with F.localForm() as f:
+            f.set(0.0)
+        assemble_vector(F, self.F)
+        apply_lifting(F, [self.J], bcs=[self.bcs], x0=[x], alpha=-1.0)
+        F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        set_bc(F, self.bcs, x, -1.0)
+
+    def _jacobian(self, ts, t, x, xdot, xdotdot, v_shift, a_shift, J, P) -> None:
+        self.shifts[0].value = v_shift
+        self.shifts[1].value = a_shift
+        self._copy(x, self.u)
+        self._copy(xdot, self.velocity)
+        self._copy(xdotdot, self.acceleration)
+        J.zeroEntries()
+        assemble_matrix(J, self.J, bcs=self.bcs)
+        J.assemble()
+
+    def step(self, dt: float) -> StepOutcome:
+        """Advance by one TS step of size dt."""
+        self.ts.setTimeStep(dt)
+        self.ts.step()
+        snes = self.ts.getSNES()
+        if self.ts.getConvergedReason() < 0 or snes.getConvergedReason() <= 0:
+            reason = snes.getConvergedReason()
+            raise RuntimeError(f"generalised-alpha step did not converge ({reason})")
+        x, v = self.ts.getSolution2()
+        self._copy(x, self.u)
+        self._copy(v, self.velocity)
+        return StepOutcome(dt, snes.getIterationNumber(), 0)
+
+    def destroy(self) -> None:
+        for obj in (self.ts, self.A, self.b, self.x, self.v):
+            obj.destroy()
