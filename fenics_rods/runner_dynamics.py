@@ -70,6 +70,24 @@ def initial_state(
             return False, f"the static pre-solve of initial.load did not converge: {result.message}"
         model.u.x.array[:] = pre.u.x.array
         model.u.x.scatter_forward()
+    if init.mode is not None:
+        from fenics_rods.solvers.modal import solve_modes
+
+        def const(v: float) -> fem.Constant:
+            return fem.Constant(model.rod.mesh, default_scalar_type(v))
+
+        translational = kinetic.Inertia("translational", const(scene.rod.rhoA))
+        modal = solve_modes(
+            model.jacobian, model.mass_form(translational), model.bcs, model.space, init.mode
+        )
+        shape = modal.modes[init.mode - 1].x.array
+        rho = shape.reshape(-1, model.layout.block_size)[:, model.layout.rho]
+        nloc = model.space.dofmap.index_map.size_local
+        peak = comm.allreduce(float(np.max(np.linalg.norm(rho, axis=1), initial=0.0)), op=MPI.MAX)
+        # an eigenvector's sign is arbitrary: take the one whose owned rho entries sum positive
+        sign = 1.0 if comm.allreduce(float(rho[:nloc].sum()), op=MPI.SUM) >= 0 else -1.0
+        model.u.x.array[:] += sign * init.amplitude / peak * shape
+        model.u.x.scatter_forward()
     if init.velocity is not None:
         values = velocity.x.array.reshape(-1, model.layout.block_size)
         values[:, model.layout.rho] = model.frame_matrix.T @ np.asarray(init.velocity)

@@ -65,7 +65,7 @@ _TOP_KEYS = (
     "solver",
     "output",
 )
-_INITIAL_KEYS = ("state", "load", "velocity")
+_INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude")
 _ROD_KEYS = (
     "length",
     "elements",
@@ -248,11 +248,16 @@ class Initial:
             t = 0, when the scene's own loads act instead).
         loads: the loads of the static pre-solve.
         velocity: a uniform initial velocity of the centreline, or None (at rest).
+        mode: release in the shape of this vibration mode (1 = first) about the reference,
+            or None.
+        amplitude: the largest nodal displacement of that mode shape.
     """
 
     state: str = "reference"
     loads: tuple[Load, ...] = ()
     velocity: Vec3 | None = None
+    mode: int | None = None
+    amplitude: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -732,7 +737,20 @@ def _parse_initial(value: object) -> Initial:
     velocity = None
     if "velocity" in table:
         velocity = _vector(table["velocity"], "initial.velocity")
-    return Initial(state=state, loads=loads, velocity=velocity)
+    mode = amplitude = None
+    if "mode" in table:
+        mode = _integer(table["mode"], "initial.mode", "an integer >= 1", lambda n: n >= 1)
+        if state != "reference":
+            raise SceneError("initial.mode", 'is used only with initial.state = "reference"')
+        amplitude = _real(
+            _required(table, "amplitude", "initial", _POSITIVE),
+            "initial.amplitude",
+            _POSITIVE,
+            _pos,
+        )
+    elif "amplitude" in table:
+        raise SceneError("initial.amplitude", "is used only with initial.mode")
+    return Initial(state=state, loads=loads, velocity=velocity, mode=mode, amplitude=amplitude)
 
 
 def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:

@@ -1,0 +1,155 @@
+"""Time integration: energy conservation, second order, frequencies, bounded generalised-alpha."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scenes import cantilever
+
+from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
+from fenics_rods.runner import run
+from fenics_rods.scene import parse_scene
+
+OMEGA1 = euler_bernoulli_clamped_free_beta(1)[0] ** 2  # EI = rho A = L = 1
+T1 = 2 * math.pi / OMEGA1
+
+
+def released(elements: int, tip_load, steps: int, dt: float, EA: float = 1e4, **analysis) -> dict:
+    """A cantilever (EA L^2/EI = 1e4) released at rest from its static state under tip_load."""
+    return cantilever(
+        elements,
+        EA=EA,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4}},
+        analysis={"type": "dynamic", "t_end": steps * dt, "dt": dt} | analysis,
+        initial={"state": "static", "load": [{"type": "force", "end": "end", "value": tip_load}]},
+    )
+
+
+def history(data: dict) -> tuple[dict, list[dict]]:
+    result = run(parse_scene(data))
+    assert result.converged, result.summary["message"]
+    return result.summary, result.history
+
+
+def test_energy_scheme_conserves_energy_of_a_large_3d_motion():
+    """Released from a bent 3D state, dt = T1/20, 1000 steps: |E - E0|/E0 <= 1e-8."""
+    summary, rows = history(released(16, [0.0, 1.0, 1.5], 1000, T1 / 20))
+    drift = summary["energy"]["max_relative_drift"]
+    print(f"energy scheme: max |E - E0|/E0 = {drift:.2e} over 1000 steps")
+    assert drift <= 1e-8
+    assert summary["time"]["steps"] == 1000
+    kinetic = np.array([r["kinetic"] for r in rows])
+    assert kinetic.max() > 0.3 * summary["energy"]["initial"]  # it really moves
+
+
+def test_energy_scheme_is_second_order_in_time():
+    """Released in its first mode shape (amplitude 0.01 L): tip at t = T1/2 for dt = T1/20,
+    /40, /80 against dt = T1/1280.
+
+    A release from a static deflection excites every mode, and the unresolved high ones hide
+    the order at practical steps (measured: "orders" 0.5 to 2.5 even at small amplitude); the
+    mode-shape release keeps the motion smooth. A linear mode shape is not inextensible, so a
+    large amplitude would itself put energy into (unresolved) axial waves.
+    """
+
+    def tip_at_half_period(n: int) -> np.ndarray:
+        data = cantilever(
+            8,
+            rod={"inertia": {"rhoA": 1.0}},
+            analysis={"type": "dynamic", "t_end": T1 / 2, "dt": T1 / n},
+            initial={"mode": 1, "amplitude": 0.01},
+            # a faint weight fixes the plane, so that the first mode is not a degenerate pair
+            load=[{"type": "gravity", "value": [0.0, -1e-6, 0.0]}],
+            effects={"planar": True},
+        )
+        _, rows = history(data)
+        return rows[-1]["tip_y"]
+
+    # The transverse tip displacement: the axial one carries the small unresolved axial
+    # oscillation (period T1/45) that the inextensible-looking mode shape starts.
+    reference = tip_at_half_period(1280)
+    errors = [abs(tip_at_half_period(n) - reference) for n in (20, 40, 80)]
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    print(f"energy scheme: tip errors {errors}, observed orders {orders}")
+    assert min(orders) > 1.5  # measured 1.6 and 2.5 (pre-asymptotic at T1/20)
+
+
+def test_first_frequency_from_the_tip_time_series():
+    """Small amplitude: a least-squares fit of the tip signal gives omega_1 to 1e-4.
+
+    Released from a tip-load deflection the tip moves in the first three bending modes
+    (mode 2 shifts zero crossings by ~0.3 %), so the signal is fitted with three sinusoids
+    whose frequencies start from Euler-Bernoulli's. The time step T1/200 puts the midpoint
+    rule's period error (omega dt)^2/12 at 2e-5 for mode 1 (measured 1.1e-4 at T1/200).
+    """
+    from scipy.optimize import least_squares
+
+    n_per_period = 400
+    _, rows = history(released(32, [0.0, 1e-4, 0.0], 4 * n_per_period, T1 / n_per_period))
+    t = np.array([r["t"] for r in rows])
+    y = np.array([r["tip_y"] for r in rows]) * 1e4
+
+    def model(p: np.ndarray) -> np.ndarray:
+        w, c = p[:3], p[3:].reshape(3, 2)
+        return sum(c[k, 0] * np.cos(w[k] * t) + c[k, 1] * np.sin(w[k] * t) for k in range(3))
+
+    guess = np.concatenate([euler_bernoulli_clamped_free_beta(3) ** 2, np.zeros(6)])
+    guess[3] = y[0]
+    fit = least_squares(lambda p: model(p) - y, guess, xtol=1e-14, ftol=1e-14)
+    omega = fit.x[0]
+    print(f"omega_1 from the time series {omega:.8f}, Euler-Bernoulli {OMEGA1:.8f}")
+    assert abs(omega - OMEGA1) / OMEGA1 < 1e-4
+
+
+@pytest.mark.parametrize("inertia", ["translational", "rotary"])
+def test_generalised_alpha_stays_bounded(inertia):
+    """rho_inf = 0.8 on the stiff large motion that blows up without dissipation."""
+    data = released(16, [0.0, 1.0, 1.5], 300, T1 / 20, integrator="alpha", rho_inf=0.8)
+    data["effects"] = {"inertia": inertia}
+    summary, rows = history(data)
+    total = np.array([r["total"] for r in rows])
+    e0 = total[0]
+    print(f"alpha ({inertia}): E/E0 in [{total.min() / e0:.3f}, {total.max() / e0:.3f}]")
+    assert np.all(np.isfinite(total))
+    assert total.max() < 2.0 * e0  # no blow-up (rho_inf = 1 grows x16 to x332, notes)
+
+
+def test_energy_scheme_refuses_rotary_inertia():
+    data = released(8, [0.0, 0.1, 0.0], 10, 0.01)
+    data["effects"] = {"inertia": "rotary"}
+    from fenics_rods.errors import SceneError
+
+    with pytest.raises(SceneError) as err:
+        parse_scene(data)
+    assert err.value.key == "effects.inertia"
+
+
+def test_dynamic_run_from_the_cli(tmp_path):
+    scene = tmp_path / "swing.toml"
+    scene.write_text(
+        "[rod]\nlength = 1.0\nelements = 8\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+        "[rod.inertia]\nrhoA = 1.0\n"
+        '[[bc]]\nend = "start"\ntype = "clamped"\n'
+        '[analysis]\ntype = "dynamic"\nt_end = 0.5\ndt = 0.05\noutput_every = 2\n'
+        "[initial]\nvelocity = [0.0, 0.0, 0.1]\n"
+    )
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["time"]["steps"] == 10 and summary["converged"]
+    assert summary["energy"]["max_relative_drift"] < 1e-8
+    header = (out / "history.csv").read_text().splitlines()[0]
+    assert header.startswith("t,kinetic,potential,work,total,tip_x,tip_y,tip_z")
+    assert 'Name="velocity"' in (out / "rod.xdmf").read_text()
