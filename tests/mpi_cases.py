@@ -68,6 +68,20 @@ CASES["modes"] = (
 )
 
 
+CASES["dynamics"] = (
+    cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        analysis={"type": "dynamic", "t_end": 100 * 0.089, "dt": 0.089},
+        initial={
+            "state": "static",
+            "load": [{"type": "force", "end": "end", "value": [0, 1, 1.5]}],
+        },
+    ),
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -79,6 +93,9 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "iterations": result.summary["newton_iterations"],
         "vertices": None if nodal is None else nodal["r"].tolist(),
         "omega": result.summary.get("modes", {}).get("omega"),
+        "tip_history": [[r["tip_x"], r["tip_y"], r["tip_z"], r["total"]] for r in result.history]
+        if "total" in (result.history or [{}])[0]
+        else None,
     }
     return out
 

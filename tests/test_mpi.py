@@ -34,6 +34,8 @@ def test_two_ranks_match_serial(parallel, name):
     assert math.isclose(par["tip"]["twist"], serial["tip"]["twist"], abs_tol=1e-10)
     diff = np.max(np.abs(np.array(par["vertices"]) - np.array(serial["vertices"])))
     assert diff <= 1e-10
+    if serial["tip_history"] is not None:  # 100 time steps
+        assert np.allclose(par["tip_history"], serial["tip_history"], rtol=0, atol=1e-9)
     if serial["omega"] is not None:  # a pre-stressed modal case
         # the pre-stressed states agree to ~1e-10 (Newton's step test), the frequencies to 1e-9
         assert np.allclose(par["omega"], serial["omega"], rtol=1e-9, atol=0)
