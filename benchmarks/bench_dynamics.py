@@ -1,0 +1,116 @@
+"""Cost and long-run behaviour of time integration (numbers for the README, never asserted).
+
+Run: ``.venv/bin/python benchmarks/bench_dynamics.py``. Writes benchmarks/results/dynamics.json
+and the table between the README's ``bench:dynamics`` markers:
+- the energy-conserving scheme over 10,000 steps at dt = T1/20 on a cantilever released from a
+  bent 3D static state (EA L^2/EI = 1e4): max |E - E0|/E0;
+- generalised-alpha (rho_inf = 0.8) on the same motion: energy error versus dt;
+- time and Newton iterations per step versus elements, per integrator and kinetic energy.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import sys
+from pathlib import Path
+
+import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
+from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
+from fenics_rods.runner import run
+from fenics_rods.scene import parse_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from bench_statics import machine, update_readme  # noqa: E402
+from scenes import cantilever  # noqa: E402
+
+T1 = 2 * math.pi / euler_bernoulli_clamped_free_beta(1)[0] ** 2
+
+
+def released(elements: int, steps: int, dt: float, **analysis) -> dict:
+    inertia = analysis.pop("inertia", None)
+    data = cantilever(
+        elements,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4}},
+        analysis={"type": "dynamic", "t_end": steps * dt, "dt": dt} | analysis,
+        initial={
+            "state": "static",
+            "load": [{"type": "force", "end": "end", "value": [0, 1, 1.5]}],
+        },
+    )
+    if inertia:
+        data["effects"] = {"inertia": inertia}
+    return data
+
+
+def summary(data: dict) -> dict:
+    result = run(parse_scene(data))
+    s = result.summary
+    steps = max(s["time"]["steps"], 1)
+    return {
+        "converged": s["converged"],
+        "steps": s["time"]["steps"],
+        "drift": s["energy"]["max_relative_drift"],
+        "final_ratio": s["energy"]["final"] / s["energy"]["initial"],
+        "ms_per_step": 1e3 * s["wall_time_s"]["solve"] / steps,
+        "its_per_step": s["newton_iterations"] / steps,
+    }
+
+
+def main() -> None:
+    long_run = summary(released(16, 10_000, T1 / 20))
+    alpha = {
+        n: summary(released(16, 20 * n, T1 / n, integrator="alpha", rho_inf=0.8))
+        for n in (20, 40, 80)
+    }
+    cost = []
+    for elements in (64, 256, 1024):
+        for integrator, inertia in (
+            ("energy", "translational"),
+            ("alpha", "translational"),
+            ("alpha", "rotary"),
+        ):
+            row = summary(released(elements, 40, T1 / 20, integrator=integrator, inertia=inertia))
+            cost.append({"elements": elements, "integrator": integrator, "inertia": inertia} | row)
+    stamp = datetime.date.today().isoformat()
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    data = {"date": stamp, "machine": machine(), "long_run": long_run, "alpha": alpha, "cost": cost}
+    (out / "dynamics.json").write_text(json.dumps(data, indent=2) + "\n")
+    lines = [
+        f"Measured {stamp} on {machine()}: a cantilever (EA L²/EI = 1e4, 16 elements) released "
+        "at rest from its static 3D deflection under a tip force (0, 1, 1.5), dt = T1/20.",
+        "",
+        f"- energy-conserving scheme, {long_run['steps']} steps: max |E - E0|/E0 = "
+        f"{long_run['drift']:.1e}, {long_run['its_per_step']:.1f} Newton iterations per step",
+        "- generalised-alpha, rho_inf = 0.8, 20 periods: "
+        + ", ".join(
+            f"dt = T1/{n}: max |E - E0|/E0 = {a['drift']:.2f}, E_end/E0 = {a['final_ratio']:.3f}"
+            for n, a in alpha.items()
+        ),
+        "",
+        "| elements | integrator | kinetic energy | ms / step | Newton its / step |",
+        "|---:|---|---|---:|---:|",
+    ]
+    for r in cost:
+        if not r["converged"]:
+            lines.append(
+                f"| {r['elements']} | {r['integrator']} | {r['inertia']} | did not converge "
+                f"(stopped after {r['steps']} steps) | |"
+            )
+            continue
+        lines.append(
+            f"| {r['elements']} | {r['integrator']} | {r['inertia']} | {r['ms_per_step']:.1f} | "
+            f"{r['its_per_step']:.1f} |"
+        )
+    text = "\n".join(lines)
+    print(text)
+    if "--no-readme" not in sys.argv:
+        update_readme(text, "dynamics")
+
+
+if __name__ == "__main__":
+    main()
