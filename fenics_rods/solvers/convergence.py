@@ -8,7 +8,8 @@ by ``floor_rtol`` from the start of the solve and then stopped decreasing (by le
 one Newton step) while the Newton step is already small (``floor_stol`` relative to the
 solution): Newton converges quadratically until round-off, so stagnation with tiny steps after
 such a drop is the floor, not a slow phase of the iteration. It never accepts a residual that
-is not finite.
+is not finite. Defaults: a drop of 1e-4 (measured floor: 1.6e-5 of a unit initial residual at
+1024 elements, EA L^2/EI = 1e4) and steps below 1e-9 of the solution norm.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ Reason = PETSc.SNES.ConvergedReason
 class FloorAwareTest:
     """Callable for ``SNES.setConvergenceTest``; reads the SNES tolerances at each solve."""
 
-    def __init__(self, floor_rtol: float = 1e-6, floor_stol: float = 1e-7) -> None:
+    def __init__(self, floor_rtol: float = 1e-4, floor_stol: float = 1e-9) -> None:
         self.floor_rtol = floor_rtol
         self.floor_stol = floor_stol
         self.f0 = math.inf
@@ -34,7 +35,7 @@ class FloorAwareTest:
         xnorm, gnorm, fnorm = norms
         rtol, atol, stol, max_it = snes.getTolerances()
         if not math.isfinite(fnorm):
-            return Reason.DIVERGED_FNORM_NAN
+            return Reason.DIVERGED_FUNCTION_NANORINF
         if its == 0:
             self.f0, self.previous, self.at_floor = fnorm, fnorm, False
             return Reason.CONVERGED_FNORM_ABS if fnorm <= atol else Reason.ITERATING
