@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import copy
+import json
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -34,6 +38,22 @@ def cantilever(
         else:
             data[key] = copy.deepcopy(value)
     return data
+
+
+def run_cli_scene(text: str, folder: Path) -> tuple[subprocess.CompletedProcess[str], dict]:
+    """Write a scene file, run ``fenics-rods run`` on it into folder/out, read summary.json."""
+    scene = folder / "scene.toml"
+    scene.write_text(text)
+    out = folder / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    return proc, json.loads((out / "summary.json").read_text())
 
 
 def solve(data: dict, orientation: str = "forward", **kw) -> RunResult:

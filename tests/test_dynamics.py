@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
-from scenes import cantilever
+from scenes import cantilever, run_cli_scene
 
 from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
 from fenics_rods.runner import run
@@ -130,24 +127,15 @@ def test_energy_scheme_refuses_rotary_inertia():
 
 
 def test_dynamic_run_from_the_cli(tmp_path):
-    scene = tmp_path / "swing.toml"
-    scene.write_text(
+    _, summary = run_cli_scene(
         "[rod]\nlength = 1.0\nelements = 8\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
         "[rod.inertia]\nrhoA = 1.0\n"
         '[[bc]]\nend = "start"\ntype = "clamped"\n'
         '[analysis]\ntype = "dynamic"\nt_end = 0.5\ndt = 0.05\noutput_every = 2\n'
-        "[initial]\nvelocity = [0.0, 0.0, 0.1]\n"
+        "[initial]\nvelocity = [0.0, 0.0, 0.1]\n",
+        tmp_path,
     )
     out = tmp_path / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    summary = json.loads((out / "summary.json").read_text())
     assert summary["time"]["steps"] == 10 and summary["converged"]
     assert summary["energy"]["max_relative_drift"] < 1e-8
     header = (out / "history.csv").read_text().splitlines()[0]

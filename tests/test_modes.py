@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from scenes import cantilever
+from scenes import cantilever, run_cli_scene
 
 from fenics_rods.references.beams import (
     axial_clamped_free,
@@ -116,23 +113,14 @@ def test_prestressed_modes_of_a_compressed_column():
 
 
 def test_modal_run_from_the_cli(tmp_path):
-    scene = tmp_path / "modes.toml"
-    scene.write_text(
+    _, summary = run_cli_scene(
         "[rod]\nlength = 1.0\nelements = 32\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
         "[rod.inertia]\nrhoA = 1.0\ni_perp = 0.0025\n"
         '[[bc]]\nend = "start"\ntype = "clamped"\n'
-        '[analysis]\ntype = "modal"\nmodes = 4\n'
+        '[analysis]\ntype = "modal"\nmodes = 4\n',
+        tmp_path,
     )
     out = tmp_path / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    summary = json.loads((out / "summary.json").read_text())
     assert summary["modes"]["kind"][:2] == ["bending", "bending"]
     assert len(summary["modes"]["frequency_hz"]) == 4
     for name in ("modes.csv", "modes.xdmf", "modes.h5", "rod.png"):
