@@ -29,6 +29,20 @@ def test_rejects_stagnation_with_large_steps_or_small_drop():
     assert run([(0.0, 1.0), (0.1, 1e-6), (1e-3, 0.9e-6)])[-1] == Reason.ITERATING  # big step
 
 
+def test_accepts_a_floor_that_persists_for_three_iterations():
+    history = [
+        (0.0, 1.0),
+        (0.1, 1e-3),
+        (1e-3, 3e-5),
+        (1e-6, 2.9e-5),
+        (1e-6, 2.8e-5),
+        (1e-6, 2.7e-5),
+    ]
+    reasons = run(history)
+    assert reasons[-2] == Reason.ITERATING  # two stagnating iterations: not yet
+    assert reasons[-1] > 0
+
+
 def test_never_accepts_nan_and_stops_at_max_it():
     assert run([(0.0, 1.0), (0.1, math.nan)])[-1] == Reason.DIVERGED_FUNCTION_NANORINF
     history = [(0.0, 1.0)] + [(0.1, 0.9**k) for k in range(1, 31)]

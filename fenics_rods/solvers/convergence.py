@@ -5,11 +5,13 @@ element count and the axial stiffness (measured: 1e-9 at 64 cells, 1e-5 at 1024 
 elastica), so PETSc's relative residual test may never be met. Besides PETSc's tests (absolute
 and relative residual, relative step), this test accepts an iterate whose residual has fallen
 by ``floor_rtol`` from the start of the solve and then stopped decreasing (by less than half in
-one Newton step) while the Newton step is already small (``floor_stol`` relative to the
-solution): Newton converges quadratically until round-off, so stagnation with tiny steps after
-such a drop is the floor, not a slow phase of the iteration. It never accepts a residual that
-is not finite. Defaults: a drop of 1e-4 (measured floor: 1.6e-5 of a unit initial residual at
-1024 elements, EA L^2/EI = 1e4) and steps below 1e-9 of the solution norm.
+one Newton step) either with a step already small (``floor_stol`` relative to the solution)
+or for ``patience`` iterations in a row: Newton converges quadratically until round-off, so
+such stagnation after such a drop is the floor, not a slow phase of the iteration. It never
+accepts a residual that is not finite. Defaults: a drop of 1e-4 (measured floor: 1.6e-5 of a
+unit initial residual at 1024 elements, EA L^2/EI = 1e4), steps below 1e-9 of the solution
+norm, 3 stagnating iterations (at 1024 elements the backtracking steps at the floor stay above
+1e-9, and the energy step gave up there).
 """
 
 from __future__ import annotations
@@ -24,9 +26,13 @@ Reason = PETSc.SNES.ConvergedReason
 class FloorAwareTest:
     """Callable for ``SNES.setConvergenceTest``; reads the SNES tolerances at each solve."""
 
-    def __init__(self, floor_rtol: float = 1e-4, floor_stol: float = 1e-9) -> None:
+    def __init__(
+        self, floor_rtol: float = 1e-4, floor_stol: float = 1e-9, patience: int = 3
+    ) -> None:
         self.floor_rtol = floor_rtol
         self.floor_stol = floor_stol
+        self.patience = patience
+        self.stagnant = 0
         self.f0 = math.inf
         self.previous = math.inf
         self.at_floor = False
@@ -37,20 +43,18 @@ class FloorAwareTest:
         if not math.isfinite(fnorm):
             return Reason.DIVERGED_FUNCTION_NANORINF
         if its == 0:
-            self.f0, self.previous, self.at_floor = fnorm, fnorm, False
+            self.f0, self.previous, self.at_floor, self.stagnant = fnorm, fnorm, False, 0
             return Reason.CONVERGED_FNORM_ABS if fnorm <= atol else Reason.ITERATING
         reason = Reason.ITERATING
+        floor = fnorm <= self.floor_rtol * self.f0 and fnorm > 0.5 * self.previous
+        self.stagnant = self.stagnant + 1 if floor else 0
         if fnorm <= atol:
             reason = Reason.CONVERGED_FNORM_ABS
         elif fnorm <= rtol * self.f0:
             reason = Reason.CONVERGED_FNORM_RELATIVE
         elif gnorm <= stol * xnorm:
             reason = Reason.CONVERGED_SNORM_RELATIVE
-        elif (
-            fnorm <= self.floor_rtol * self.f0
-            and fnorm > 0.5 * self.previous
-            and gnorm <= self.floor_stol * xnorm
-        ):
+        elif floor and (gnorm <= self.floor_stol * xnorm or self.stagnant >= self.patience):
             self.at_floor = True
             reason = Reason.CONVERGED_SNORM_RELATIVE
         elif its >= max_it:
