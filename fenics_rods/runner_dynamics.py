@@ -184,7 +184,9 @@ def run_dynamic(
             writer.close()
     solve = time.perf_counter() - t_solve
     e = np.array([row["total"] for row in history])
-    scale = max(abs(e[0]), 1e-300)
+    # relative to |E0|, or to the largest kinetic energy when E0 = 0 (a rod released from its
+    # reference state, set moving by gravity: a swinging pendulum)
+    scale = max(abs(e[0]), max(row["kinetic"] for row in history), 1e-300)
     parts = {
         "converged": ok,
         "message": message,

@@ -501,7 +501,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
     torsion = _check_torsion(rod, bcs, every_load, effects)
-    _check_supports(bcs, torsion)
+    _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
     _check_mass(rod, every_load)
     _check_planar(rod, bcs, every_load)
     _check_planar_effect(rod, bcs, every_load, effects)
@@ -931,10 +931,21 @@ def _check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: 
     return active
 
 
-def _check_supports(bcs: tuple[BC, BC], torsion: bool) -> None:
+def _rigid_motion_allowed(analysis: Analysis, initial: Initial) -> bool:
+    """Motion may swing or fly freely: the mass regularises the step's Newton matrix.
+
+    Not with a static pre-solve, and not for the massless twist of "translational" or
+    "rotary" inertia (checked by the twist rule below).
+    """
+    return analysis.type == "dynamic" and initial.state == "reference"
+
+
+def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:
     """Reject scenes with a rigid-body mode left free by the supports."""
     kinds = tuple(bc.type for bc in bcs)
-    if "clamped" not in kinds:
+    if rigid_motion_allowed and not torsion:
+        return
+    if "clamped" not in kinds and not rigid_motion_allowed:
         if kinds == ("free", "free"):
             raise SceneError(
                 "bc",
@@ -947,12 +958,12 @@ def _check_supports(bcs: tuple[BC, BC], torsion: bool) -> None:
                 "bc",
                 f"the rod can rotate about its pinned {pinned}: clamp an end or pin both ends",
             )
-        if torsion:
-            raise SceneError(
-                "bc",
-                "the twist psi is free at both ends (a pinned end does not hold twist) while the "
-                "torsion field is active: clamp an end",
-            )
+    if "clamped" not in kinds and torsion:
+        raise SceneError(
+            "bc",
+            "the twist psi is free at both ends (a pinned end does not hold twist) while the "
+            "torsion field is active: clamp an end",
+        )
 
 
 def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:

@@ -141,3 +141,37 @@ def test_dynamic_run_from_the_cli(tmp_path):
     header = (out / "history.csv").read_text().splitlines()[0]
     assert header.startswith("t,kinetic,potential,work,total,tip_x,tip_y,tip_z")
     assert 'Name="velocity"' in (out / "rod.xdmf").read_text()
+
+
+def swing(dt: float, t_end: float) -> tuple[dict, list[dict]]:
+    """A heavy rod pinned at its top end, released from the horizontal under gravity."""
+    data = cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        bc=[{"end": "start", "type": "pinned"}],
+        load=[{"type": "gravity", "value": [0.0, -10.0, 0.0]}],
+        analysis={"type": "dynamic", "t_end": t_end, "dt": dt},
+    )
+    return history(data)
+
+
+def test_heavy_swinging_rod():
+    """Pinned at the top, released horizontal: energy (with the work of gravity) conserved, and
+    the time the tip takes to pass below the pin (a quarter swing) converges in dt."""
+    t_end = 0.6  # past the first quarter swing (rigid pendulum from the horizontal: ~0.48)
+
+    def quarter_swing(dt: float) -> tuple[float, dict]:
+        summary, rows = swing(dt, t_end)
+        t = np.array([r["t"] for r in rows])
+        x = np.array([r["tip_x"] for r in rows])
+        i = int(np.nonzero(x <= 0.0)[0][0])
+        return float(t[i - 1] - x[i - 1] * (t[i] - t[i - 1]) / (x[i] - x[i - 1])), summary
+
+    reference, summary = quarter_swing(0.02 / 32)
+    assert summary["energy"]["max_relative_drift"] < 1e-8
+    assert summary["converged"]
+    errors = [abs(quarter_swing(dt)[0] - reference) for dt in (0.02, 0.01, 0.005)]
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    print(f"swinging rod: quarter swing {reference:.6f}, errors {errors}, orders {orders}")
+    assert 0.4 < reference < 0.6
+    assert errors[2] < errors[0] / 3  # converging (flexural waves make the order irregular)

@@ -916,3 +916,23 @@ def test_planar_effect_contradictions():
         "effects.planar",
         '"auto", true or false',
     )
+
+
+def test_dynamics_may_swing_or_fly_freely():
+    """A pinned-only or free rod has rigid motions: fine in time integration from the
+    reference state (the mass regularises each step), not for statics or a static pre-solve."""
+    dyn = {"type": "dynamic", "t_end": 1.0, "dt": 0.1}
+    rho = (("rod", "inertia"), {"rhoA": 1.0})
+    scene = parse_scene(
+        edited((("bc",), [{"end": "start", "type": "pinned"}]), (("analysis",), dyn), rho)
+    )
+    assert scene.bc("start").type == "pinned"
+    parse_scene(edited((("bc",), []), (("analysis",), dyn), rho))
+    static_pre = dyn | {}
+    data = edited((("bc",), [{"end": "start", "type": "pinned"}]), (("analysis",), static_pre), rho)
+    data["initial"] = {
+        "state": "static",
+        "load": [{"type": "force", "end": "end", "value": [0, 1, 0]}],
+    }
+    raises(data, "bc", "pinned")
+    raises(edited((("bc",), [{"end": "start", "type": "pinned"}])), "bc", "pinned")
