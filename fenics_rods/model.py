@@ -250,12 +250,34 @@ class FourFieldStatics:
             form = form + inertia.i_par * line_z.psi * line_v.psi
         return form * self.line.jacobian * dx
 
+    def damping_work(
+        self,
+        rate: list[tuple[ufl.core.expr.Expr, fem.Function]],
+        v: ufl.Argument,
+        inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant | None, fem.Constant | None],
+    ) -> ufl.Form:
+        """Rayleigh damping a_M M[w](v) + b_K K(u)[w](v), K the stiffness at the state.
+
+        The rate w = sum c_i f_i is given as (c_i, f_i) pairs: ufl.derivative takes functions,
+        not expressions, as directions, and K(u)[w] is linear in w.
+        """
+        a_m, b_k = damping  # either may be None: only the terms asked for are assembled
+        form = 0
+        if a_m is not None:
+            form = a_m * self._inertia_form(sum(c * f for c, f in rate), v, inertia)
+        if b_k is not None:
+            internal = ufl.derivative(self.energy, self.u, v)
+            form = form + b_k * sum(c * ufl.derivative(internal, self.u, f) for c, f in rate)
+        return form
+
     def energy_step_forms(
         self,
         start: fem.Function,
         velocity: fem.Function,
         dt: fem.Constant,
         inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant, fem.Constant] | None = None,
     ) -> tuple[ufl.Form, ufl.Form]:
         """Residual and Jacobian of one energy-conserving step, in the midpoint unknowns.
 
@@ -279,6 +301,11 @@ class FourFieldStatics:
             self.quadrature,
         )
         residual = self._inertia_form(z, v, inertia) + dgrad - self.external_work
+        if damping is not None:
+            # at the midpoint, with v_mid = (v_0 + v_1)/2 = 2 (u_m - u_0)/dt: the step then
+            # dissipates exactly the damping work, D(v_mid, v_mid) dt >= 0
+            rate = [(2 / dt, self.u), (-2 / dt, start)]
+            residual = residual + self.damping_work(rate, v, inertia, damping)
         return residual, ufl.derivative(residual, self.u, ufl.TrialFunction(self.space))
 
     def alpha_forms(
@@ -287,6 +314,7 @@ class FourFieldStatics:
         acceleration: fem.Function,
         shifts: tuple[fem.Constant, fem.Constant],
         inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant, fem.Constant] | None = None,
     ) -> tuple[ufl.Form, ufl.Form]:
         """Euler-Lagrange residual of L = T(u, u_dot) - V(u) and its TS Jacobian.
 
@@ -303,6 +331,8 @@ class FourFieldStatics:
             - ufl.derivative(energy, self.u, v)
             + self.residual
         )
+        if damping is not None:
+            residual = residual + self.damping_work([(1.0, velocity)], v, inertia, damping)
         v_shift, a_shift = shifts
         jacobian = (
             ufl.derivative(residual, self.u, du)

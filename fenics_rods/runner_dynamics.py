@@ -122,18 +122,24 @@ def run_dynamic(
             "blow up on stiff nonlinear rods (energy x16 to x332 measured at dt = T1/20); use "
             'rho_inf < 1 or integrator = "energy"'
         )
+    damping = None
+    if scene.effects.damping is not None:
+        damping = tuple(
+            fem.Constant(domain, default_scalar_type(c)) if c > 0 else None
+            for c in scene.effects.damping
+        )
     t0 = time.perf_counter()
     if an.integrator == "energy":
         start = fem.Function(model.space)
         dt_c = fem.Constant(domain, default_scalar_type(an.dt))
-        residual, jacobian = model.energy_step_forms(start, velocity, dt_c, inertia)
+        residual, jacobian = model.energy_step_forms(start, velocity, dt_c, inertia, damping)
         integrator = EnergyIntegrator(
             model.u, start, velocity, dt_c, residual, jacobian, model.bcs, scene.petsc_options
         )
     else:
         acceleration = fem.Function(model.space)
         shifts = (fem.Constant(domain, 0.0), fem.Constant(domain, 0.0))
-        residual, jacobian = model.alpha_forms(velocity, acceleration, shifts, inertia)
+        residual, jacobian = model.alpha_forms(velocity, acceleration, shifts, inertia, damping)
         integrator = AlphaIntegrator(
             model.u,
             velocity,

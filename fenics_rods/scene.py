@@ -88,7 +88,8 @@ _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
 _BC_KEYS = ("end", "type", "position", "direction", "twist")
 _LOAD_KEYS = ("type", "end", "value")
-_EFFECTS_KEYS = ("torsion", "planar", "inertia")
+_EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
+_DAMPING_KEYS = ("mass", "stiffness")
 _ANALYSIS_KEYS = (
     "type",
     "load_steps",
@@ -205,7 +206,9 @@ class Effects:
     Attributes:
         torsion: "auto", True or False, as given.
         inertia: "auto", "translational", "rotary" or "rotary+spin": the kinetic energy of a
-            modal analysis (paper Section 5.3).
+            modal or dynamic analysis (paper Section 5.3).
+        damping: Rayleigh damping (mass coefficient, stiffness coefficient) of a dynamic
+            analysis, or None (undamped).
         planar: "auto", True or False, as given: whether a scene whose rod, loads and support
             targets lie in one plane is solved with planar unknowns (out-of-plane
             bifurcations are then excluded).
@@ -214,6 +217,7 @@ class Effects:
     torsion: str | bool
     planar: str | bool = "auto"
     inertia: str = "auto"
+    damping: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -421,6 +425,7 @@ class Scene:
                 "planar": self.effects.planar,
                 "plane_normal": _listed(self.plane_normal),
                 "inertia": self.inertia,
+                "damping": None if self.effects.damping is None else list(self.effects.damping),
             },
             "analysis": {
                 "type": self.analysis.type,
@@ -792,7 +797,16 @@ def _parse_effects(value: object) -> Effects:
     if not (isinstance(planar, bool) or planar == "auto"):
         raise SceneError("effects.planar", f'must be "auto", true or false, got {_show(planar)}')
     inertia = _choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
-    return Effects(torsion=torsion, planar=planar, inertia=inertia)
+    damping = None
+    if "damping" in table:
+        dtable = _table(table["damping"], "effects.damping")
+        _check_keys(dtable, "effects.damping", _DAMPING_KEYS)
+        coeffs = tuple(
+            _real(dtable.get(k, 0.0), f"effects.damping.{k}", "a number >= 0", lambda x: x >= 0)
+            for k in _DAMPING_KEYS
+        )
+        damping = coeffs if any(c > 0 for c in coeffs) else None
+    return Effects(torsion=torsion, planar=planar, inertia=inertia, damping=damping)
 
 
 def _parse_analysis(value: object) -> Analysis:
@@ -1003,6 +1017,8 @@ def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | N
 
 
 def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
+    if effects.damping is not None and analysis.type != "dynamic":
+        raise SceneError("effects.damping", 'is used only with analysis.type = "dynamic"')
     if analysis.type == "static":
         return
     if (

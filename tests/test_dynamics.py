@@ -175,3 +175,21 @@ def test_heavy_swinging_rod():
     print(f"swinging rod: quarter swing {reference:.6f}, errors {errors}, orders {orders}")
     assert 0.4 < reference < 0.6
     assert errors[2] < errors[0] / 3  # converging (flexural waves make the order irregular)
+
+
+@pytest.mark.parametrize("integrator", ["energy", "alpha"])
+def test_mass_proportional_damping(integrator):
+    """Rayleigh damping a_M M: the energy falls as exp(-a_M t) on average (dE/dt = -2 a_M T,
+    T = E/2 on average), monotonically for the energy scheme."""
+    a_m, periods = 0.2, 5
+    data = released(16, [0.0, 1e-3, 0.0], 40 * periods, T1 / 40, integrator=integrator)
+    data["effects"] = {"damping": {"mass": a_m}}
+    summary, rows = history(data)
+    total = np.array([r["total"] for r in rows])
+    ratio = total[-1] / total[0]
+    expected = math.exp(-a_m * periods * T1)
+    print(f"{integrator}: E_end/E0 = {ratio:.4f}, exp(-a_M t) = {expected:.4f}")
+    assert abs(ratio - expected) < 0.1 * expected
+    if integrator == "energy":
+        assert np.all(np.diff(total) <= 1e-12 * total[0])
+    assert summary["scene"]["effects"]["damping"] == [a_m, 0.0]

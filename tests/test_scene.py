@@ -306,6 +306,7 @@ def test_describe_is_json() -> None:
         "planar": "auto",
         "plane_normal": [0.0, 0.0, 1.0],
         "inertia": None,
+        "damping": None,
     }
     assert summary["solver"] == {"snes_rtol": 1e-9}
     assert summary["analysis"]["type"] == "static"
