@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -57,6 +58,22 @@ def _out_dir(scene, override: str | None) -> Path:
     return out
 
 
+def _progress_bar(rank: int):
+    """A one-line progress bar on a terminal (none when stderr is not a TTY, or under CI)."""
+    if rank != 0 or not sys.stderr.isatty() or os.environ.get("CI"):
+        return None
+
+    def draw(step: int, steps: int, t: float) -> None:
+        done = int(30 * step / steps)
+        end = "\n" if step == steps else ""
+        sys.stderr.write(
+            f"\r  [{'#' * done}{'.' * (30 - done)}] step {step}/{steps}, t = {t:.4g}{end}"
+        )
+        sys.stderr.flush()
+
+    return draw
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``fenics-rods``; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -82,7 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from fenics_rods.runner import run
 
-    result = run(scene, out, comm)
+    result = run(scene, out, comm, progress=_progress_bar(comm.rank))
     s = result.summary
     tip = s["tip"]["position"]
     say(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -123,8 +124,9 @@ def run(
     out_dir: str | Path | None = None,
     comm: MPI.Comm = MPI.COMM_WORLD,
     orientation: Orientation = "forward",
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> RunResult:
-    """Solve a static scene; write summary.json, history.csv, rod.xdmf and rod.png to out_dir.
+    """Solve a scene; write summary.json, history.csv, rod.xdmf and rod.png to out_dir.
 
     Files are staged and moved into ``out_dir`` only when the run ends (converged or not), so
     a run that fails on the way leaves ``out_dir`` untouched.
@@ -132,7 +134,7 @@ def run(
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
     if scene.analysis.type == "dynamic":
-        return _run_dynamic(scene, model, out_dir, comm, orientation, t_start)
+        return _run_dynamic(scene, model, out_dir, comm, orientation, t_start, progress)
     static_options, modal_options = _split_options(scene.petsc_options)
     solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
@@ -227,11 +229,12 @@ def _run_dynamic(
     comm: MPI.Comm,
     orientation: Orientation,
     t_start: float,
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> RunResult:
     """A dynamic run (fenics_rods.runner_dynamics) with the common summary and files."""
     from fenics_rods.runner_dynamics import run_dynamic
 
-    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, orientation)
+    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, orientation, progress)
     tip = model.end_state("end")
     summary = {
         "converged": ok,
@@ -353,7 +356,7 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
                 reference=reference,
                 radius=rod.radius,
                 twist=twist,
-                title=f"{Path(scene.source).stem}: four-field statics",
+                title=f"{Path(scene.source).stem}: four-field principle, {scene.analysis.type}",
                 view_normal=scene.plane_normal,
             )
             ok = True

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -103,8 +104,12 @@ def run_dynamic(
     out_dir: str | Path | None,
     comm: MPI.Comm,
     orientation: Orientation,
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> tuple[bool, dict, list[dict], dict]:
-    """Integrate from t = 0 to t_end; returns (converged, summary parts, history, files)."""
+    """Integrate from t = 0 to t_end; returns (converged, summary parts, history, files).
+
+    ``progress(step, steps, t)`` is called after every step (the CLI draws a bar with it).
+    """
     an = scene.analysis
     domain = model.rod.mesh
     rod = scene.rod
@@ -182,6 +187,8 @@ def run_dynamic(
                 break
             rejected += outcome.rejected
             record(k * an.dt, outcome.iterations)
+            if progress is not None:
+                progress(k, steps, k * an.dt)
             if writer is not None and k % an.output_every == 0:
                 writer.write(k * an.dt)
     finally:
