@@ -380,6 +380,16 @@ class FourFieldStatics:
             support.update(lam, self.frame_matrix, self.offset_point, self.plane_normal, basis)
         self.basis.x.scatter_forward()
 
+    def prescribe(self, *times: float) -> None:
+        """Move shaken supports to their position at ``times`` (averaged over two times)."""
+        for support in self.supports.values():
+            support.shake(list(times), self.frame_matrix, self.offset_point)
+
+    @property
+    def shaken(self) -> bool:
+        """Whether any support has a prescribed motion."""
+        return any(s.amplitude is not None for s in self.supports.values())
+
     def set_load_factor(self, load_factor: float) -> None:
         """Scale loads by ``load_factor`` and move prescribed ends to that fraction of the way."""
         self.load_factor.value = load_factor

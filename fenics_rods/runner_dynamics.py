@@ -89,12 +89,12 @@ def initial_state(
         sign = 1.0 if comm.allreduce(float(rho[:nloc].sum()), op=MPI.SUM) >= 0 else -1.0
         model.u.x.array[:] += sign * init.amplitude / peak * shape
         model.u.x.scatter_forward()
+    values = velocity.x.array.reshape(-1, model.layout.block_size)
     if init.velocity is not None:
-        values = velocity.x.array.reshape(-1, model.layout.block_size)
         values[:, model.layout.rho] = model.frame_matrix.T @ np.asarray(init.velocity)
-        for support in model.supports.values():  # supports do not move
-            values[support.blocks, model.layout.rho] = 0.0
-        velocity.x.scatter_forward()
+    for support in model.supports.values():  # supports rest, or move as prescribed
+        values[support.blocks, model.layout.rho] = model.frame_matrix.T @ support.velocity(0.0)
+    velocity.x.scatter_forward()
     return True, ""
 
 
@@ -139,7 +139,15 @@ def run_dynamic(
         dt_c = fem.Constant(domain, default_scalar_type(an.dt))
         residual, jacobian = model.energy_step_forms(start, velocity, dt_c, inertia, damping)
         integrator = EnergyIntegrator(
-            model.u, start, velocity, dt_c, residual, jacobian, model.bcs, scene.petsc_options
+            model.u,
+            start,
+            velocity,
+            dt_c,
+            residual,
+            jacobian,
+            model.bcs,
+            scene.petsc_options,
+            prescribe=model.prescribe if model.shaken else None,
         )
     else:
         acceleration = fem.Function(model.space)
@@ -156,6 +164,7 @@ def run_dynamic(
             an.rho_inf,
             an.dt,
             scene.petsc_options,
+            prescribe=model.prescribe if model.shaken else None,
         )
     jit = time.perf_counter() - t0
     energies = _Energies(model, velocity, inertia)

@@ -86,7 +86,8 @@ _SECTION_KEYS = {
 }
 _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
-_BC_KEYS = ("end", "type", "position", "direction", "twist")
+_BC_KEYS = ("end", "type", "position", "direction", "twist", "motion")
+_MOTION_KEYS = ("amplitude", "frequency")
 _LOAD_KEYS = ("type", "end", "value")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
@@ -173,6 +174,9 @@ class BC:
         position: where the end moves to over the load steps, or None (stays put).
         direction: unit tangent the clamp turns to over the load steps, or None.
         twist: end twist angle psi [rad] reached over the load steps, or None.
+        motion: (amplitude vector, frequency [Hz]) of a prescribed harmonic motion
+            p(t) = p0 + amplitude sin(2 pi frequency t) of a supported end in a dynamic
+            analysis, or None.
     """
 
     end: str
@@ -180,6 +184,7 @@ class BC:
     position: Vec3 | None
     direction: Vec3 | None
     twist: float | None
+    motion: tuple[Vec3, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -413,6 +418,9 @@ class Scene:
                     "position": _listed(bc.position),
                     "direction": _listed(bc.direction),
                     "twist": bc.twist,
+                    "motion": None
+                    if bc.motion is None
+                    else {"amplitude": list(bc.motion[0]), "frequency": bc.motion[1]},
                 }
                 for bc in self.bcs
             ],
@@ -502,6 +510,12 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     solver_options = _parse_solver(data.get("solver", {}))
     output = _parse_output(data.get("output", {}))
 
+    for bc in bcs:
+        if bc.motion is not None and analysis.type != "dynamic":
+            raise SceneError(
+                "bc",
+                f'the {bc.end} motion is used only with analysis.type = "dynamic"',
+            )
     every_load = loads + initial.loads
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
@@ -727,7 +741,35 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                     f'only a "clamped" end has a prescribed twist; this end is "{kind}"',
                 )
             twist = _real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
-        found[end] = BC(end=end, type=kind, position=position, direction=direction, twist=twist)
+        motion = None
+        if "motion" in table:
+            if kind == "free":
+                raise SceneError(
+                    f"{key}.motion",
+                    'only a "clamped" or "pinned" end can be shaken; this end is "free"',
+                )
+            mtable = _table(table["motion"], f"{key}.motion")
+            _check_keys(mtable, f"{key}.motion", _MOTION_KEYS)
+            amplitude = _vector(
+                _required(mtable, "amplitude", f"{key}.motion", "a vector"),
+                f"{key}.motion.amplitude",
+            )
+            frequency = _real(
+                _required(mtable, "frequency", f"{key}.motion", _POSITIVE),
+                f"{key}.motion.frequency",
+                _POSITIVE,
+                _pos,
+            )
+            motion = (amplitude, frequency)
+            if position is not None:
+                raise SceneError(
+                    f"{key}.motion",
+                    "shakes the end about its reference position: give motion or position, "
+                    "not both",
+                )
+        found[end] = BC(
+            end=end, type=kind, position=position, direction=direction, twist=twist, motion=motion
+        )
     free = {e: BC(e, "free", None, None, None) for e in ENDS}
     return found.get("start", free["start"]), found.get("end", free["end"])
 

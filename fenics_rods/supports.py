@@ -19,6 +19,7 @@ class Support(Protocol):
     position: tuple[float, float, float] | None
     direction: tuple[float, float, float] | None
     twist: float | None
+    motion: tuple[tuple[float, float, float], float] | None
 
 
 def orthonormal_basis(a: np.ndarray, normal: np.ndarray | None = None) -> np.ndarray:
@@ -69,6 +70,8 @@ class EndSupport:
     start_direction: np.ndarray
     goal_direction: np.ndarray
     goal_twist: float
+    amplitude: np.ndarray | None = None
+    frequency: float = 0.0
 
     def update(
         self,
@@ -87,6 +90,26 @@ class EndSupport:
             basis[self.blocks] = orthonormal_basis(d, normal)
         if self.twist is not None:
             self.twist.value = lam * self.goal_twist
+
+    def shake(self, times: list[float], frame: np.ndarray, offset: np.ndarray) -> None:
+        """Prescribed harmonic motion: position p0 + A mean_k sin(2 pi f t_k).
+
+        One time gives the position at that time; two give the average of the positions at
+        both, the value the midpoint unknowns of the energy-conserving step must take.
+        """
+        if self.amplitude is None:
+            return
+        phase = np.mean([np.sin(2 * np.pi * self.frequency * t) for t in times])
+        p = self.start_position + self.amplitude * phase
+        for c, value in zip(self.position, frame.T @ (p - offset), strict=True):
+            c.value = value
+
+    def velocity(self, t: float) -> np.ndarray:
+        """d/dt of the prescribed position (zero without a motion)."""
+        if self.amplitude is None:
+            return np.zeros(3)
+        w = 2 * np.pi * self.frequency
+        return self.amplitude * w * np.cos(w * t)
 
 
 def end_support(
@@ -133,4 +156,6 @@ def end_support(
         start_direction=np.asarray(reference_tangent, dtype=float),
         goal_direction=np.asarray(goal_d, dtype=float) / np.linalg.norm(goal_d),
         goal_twist=float(support.twist or 0.0),
+        amplitude=None if support.motion is None else np.asarray(support.motion[0], dtype=float),
+        frequency=0.0 if support.motion is None else float(support.motion[1]),
     )

@@ -193,3 +193,32 @@ def test_mass_proportional_damping(integrator):
     if integrator == "energy":
         assert np.all(np.diff(total) <= 1e-12 * total[0])
     assert summary["scene"]["effects"]["damping"] == [a_m, 0.0]
+
+
+@pytest.mark.parametrize("integrator", ["energy", "alpha"])
+def test_slowly_shaken_clamp_carries_the_rod(integrator):
+    """A clamp shaken at Omega = 0.05 omega_1 (prescribed p(t) = A sin(Omega t)): the rod
+    follows quasi-statically, the tip within 1 % of A of the clamp (the first mode's
+    amplification is (Omega/omega_1)^2 = 0.25 %)."""
+    A, omega = 1e-3, 0.05 * OMEGA1
+    period = 2 * math.pi / omega
+    data = cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        analysis={"type": "dynamic", "t_end": period, "dt": period / 200, "integrator": integrator},
+        initial={"velocity": [0.0, A * omega, 0.0]},  # moving with the clamp at t = 0
+    )
+    data["bc"] = [
+        {
+            "end": "start",
+            "type": "clamped",
+            "motion": {"amplitude": [0.0, A, 0.0], "frequency": omega / (2 * math.pi)},
+        }
+    ]
+    _, rows = history(data)
+    t = np.array([r["t"] for r in rows])
+    tip = np.array([r["tip_y"] for r in rows])
+    base = A * np.sin(omega * t)
+    print(f"{integrator}: max |tip - clamp| / A = {np.max(np.abs(tip - base)) / A:.2e}")
+    assert np.max(np.abs(tip - base)) < 0.01 * A
+    assert np.max(np.abs(tip)) > 0.9 * A

@@ -937,3 +937,19 @@ def test_dynamics_may_swing_or_fly_freely():
     }
     raises(data, "bc", "pinned")
     raises(edited((("bc",), [{"end": "start", "type": "pinned"}])), "bc", "pinned")
+
+
+def test_prescribed_motion_keys():
+    dyn = (("analysis",), {"type": "dynamic", "t_end": 1.0, "dt": 0.1})
+    rho = (("rod", "inertia"), {"rhoA": 1.0})
+    shake = {"amplitude": [0.0, 1e-3, 0.0], "frequency": 2.0}
+    clamp = {"end": "start", "type": "clamped", "motion": shake}
+    scene = parse_scene(edited((("bc",), [clamp]), dyn, rho))
+    assert scene.bc("start").motion == ((0.0, 1e-3, 0.0), 2.0)
+    raises(edited((("bc",), [clamp])), "bc", "dynamic")  # static scene
+    free = {"end": "end", "type": "free", "motion": shake}
+    raises(edited((("bc",), [clamp | {"motion": shake}, free]), dyn, rho), "bc[1].motion", "free")
+    both = clamp | {"position": [0.0, 0.1, 0.0]}
+    raises(edited((("bc",), [both]), dyn, rho), "bc[0].motion", "not both")
+    bad = clamp | {"motion": {"amplitude": [0.0, 1.0, 0.0], "frequency": -1.0}}
+    raises(edited((("bc",), [bad]), dyn, rho), "bc[0].motion.frequency", "positive")

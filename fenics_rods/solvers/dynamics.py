@@ -11,6 +11,7 @@ generalised-alpha (rho_inf < 1) the choice for controlled numerical dissipation.
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,8 +70,11 @@ class EnergyIntegrator:
         bcs: list[fem.DirichletBC],
         petsc_options: dict | None = None,
         max_cuts: int = 5,
+        prescribe: Callable[..., None] | None = None,
     ) -> None:
         self.u, self.start, self.velocity, self.dt = u, start, velocity, dt
+        self.prescribe = prescribe
+        self.t = 0.0
         self.bcs = bcs
         # The residual's round-off floor stops the iteration through the step test, as in
         # statics; the energy error per step is then of the order floor x step, ~1e-12 here.
@@ -104,6 +108,8 @@ class EnergyIntegrator:
         w0 = self.velocity.x.array.copy()
         self.start.x.array[:] = u0
         self.dt.value = dt
+        if self.prescribe is not None:  # the midpoint unknowns take the mean of g(t0), g(t1)
+            self.prescribe(self.t, self.t + dt)
         its = 0
         guesses = [u0 + 0.5 * dt * w0, u0]
         for guess in guesses:
@@ -121,6 +127,7 @@ class EnergyIntegrator:
         mid = self.u.x.array.copy()
         self.u.x.array[:] = 2 * mid - u0
         self.velocity.x.array[:] = 4 * (mid - u0) / dt - w0
+        self.t += dt
         self.u.x.scatter_forward()
         self.velocity.x.scatter_forward()
         return True, its
@@ -157,8 +164,10 @@ class AlphaIntegrator:
         rho_inf: float,
         dt: float,
         petsc_options: dict | None = None,
+        prescribe: Callable[..., None] | None = None,
     ) -> None:
         self.u, self.velocity, self.acceleration = u, velocity, acceleration
+        self.prescribe = prescribe
         self.shifts, self.bcs = shifts, bcs
         self.F = fem.form(residual)
         self.J = fem.form(jacobian)
@@ -203,6 +212,8 @@ class AlphaIntegrator:
         f.x.scatter_forward()
 
     def _function(self, ts, t, x, xdot, xdotdot, F) -> None:
+        if self.prescribe is not None:  # supports at the stage time
+            self.prescribe(t)
         self._copy(x, self.u)
         self._copy(xdot, self.velocity)
         self._copy(xdotdot, self.acceleration)
