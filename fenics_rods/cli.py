@@ -97,9 +97,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
+    from fenics_rods.errors import ConvergenceError
     from fenics_rods.runner import run
 
-    result = run(scene, out, comm, progress=_progress_bar(comm.rank))
+    try:
+        result = run(scene, out, comm, progress=_progress_bar(comm.rank))
+    except ConvergenceError as err:  # a failure the runner could not report in files
+        say(f"fenics-rods: NOT CONVERGED: {err}", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
     s = result.summary
     tip = s["tip"]["position"]
     say(

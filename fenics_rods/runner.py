@@ -13,6 +13,7 @@ from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import DOLFINX_VERSION, __version__, elements, io
+from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
@@ -196,9 +197,15 @@ def run(
         "scene": scene.describe(),
     }
     modal = None
-    if scene.analysis.type == "modal" and result.converged:
-        modal = _modes(scene, model, modal_options, summary)
-        summary["wall_time_s"]["modes"] = modal.solve_time
+    converged = result.converged
+    if scene.analysis.type == "modal" and converged:
+        try:
+            modal = _modes(scene, model, modal_options, summary)
+        except ConvergenceError as err:  # reported as not converged, results still written
+            converged = False
+            summary["converged"], summary["message"] = False, str(err)
+        else:
+            summary["wall_time_s"]["modes"] = modal.solve_time
         summary["wall_time_s"]["total"] = time.perf_counter() - t_start
     files: dict[str, Path] = {}
     if stage is not None:
@@ -219,7 +226,7 @@ def run(
             else []
         )
         files = {n: out / n for n in names}
-    return RunResult(result.converged, model, result, summary, history, files)
+    return RunResult(converged, model, result, summary, history, files)
 
 
 def _run_dynamic(

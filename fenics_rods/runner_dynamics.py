@@ -13,6 +13,7 @@ from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import DOLFINX_VERSION, __version__, io
+from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.meshes.interval import Orientation
 from fenics_rods.model import FourFieldStatics
@@ -119,7 +120,10 @@ def run_dynamic(
 
     inertia = kinetic.Inertia(scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par))
     velocity = fem.Function(model.space, name="velocity")
-    ok, message = initial_state(scene, model, velocity, comm)
+    try:
+        ok, message = initial_state(scene, model, velocity, comm)
+    except ConvergenceError as err:  # the mode shape of initial.mode was not found
+        ok, message = False, f"initial state: {err}"
     model.set_load_factor(1.0)
     if an.integrator == "alpha" and an.rho_inf >= 1.0:
         log.warning(

@@ -127,3 +127,18 @@ def test_modal_run_from_the_cli(tmp_path):
         assert (out / name).is_file(), name
     assert 'Name="mode_displacement"' in (out / "modes.xdmf").read_text()
     assert Path(out / "modes.csv").read_text().count("\n") == 5
+
+
+def test_unconverged_modes_are_reported_not_raised(tmp_path):
+    """SLEPc capped at one iteration: converged false with the reason, files still written."""
+    data = cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        analysis={"type": "modal", "modes": 6},
+        solver={"eps_max_it": 1, "eps_tol": 1e-14},
+    )
+    result = run(parse_scene(data), out_dir=tmp_path / "out")
+    assert not result.converged
+    assert result.summary["converged"] is False
+    assert "SLEPc converged" in result.summary["message"]
+    assert (tmp_path / "out" / "summary.json").is_file()

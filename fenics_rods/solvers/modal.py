@@ -97,11 +97,12 @@ def solve_modes(
     eps.solve()
     nconv = eps.getConverged()
     if nconv < count:
+        reason = eps.getConvergedReason()
         eps.destroy()
         K.destroy()
         M.destroy()
         raise ConvergenceError(
-            f"SLEPc converged {nconv} of {count} modes (reason {eps.getConvergedReason()}): "
+            f"SLEPc converged {nconv} of {count} modes (reason {reason}): "
             "raise rods_modal_eps_max_it or ask for fewer modes"
         )
     values, modes = [], []
