@@ -1,0 +1,240 @@
+"""Physics checks of a parsed scene: rigid-body modes, torsion, planarity, inertia."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from fenics_rods.errors import SceneError
+from fenics_rods.scene.schema import (
+    BC,
+    ENDS,
+    PLANAR_TOL,
+    TORSION_LOADS,
+    VECTOR_LOADS,
+    Analysis,
+    Effects,
+    Initial,
+    Load,
+    Rod,
+)
+from fenics_rods.scene.values import (
+    Vec3,
+    _cross,
+    _dot,
+    _norm,
+    _scaled,
+    _show,
+)
+
+_PLANAR_MESSAGE = (
+    "a dead end moment that is not normal to the plane holding the rod and its loads couples "
+    "twist and writhe; the four-field (r, psi) principle cannot represent it. It needs the "
+    "section rotation of the mixed (issue 4) or canonical principle, not available yet. "
+    'A tangent moment conjugate to the twist psi (the paper\'s eq-ti-v) is type = "torque".'
+)
+
+
+# --------------------------------------------------------------------------- physics checks
+
+
+def _torsion_demand(loads: Sequence[Load], bcs: Sequence[BC]) -> str | None:
+    """Describe the first input that needs the twist field, or None if nothing does."""
+    for k, load in enumerate(loads):
+        if load.type in TORSION_LOADS:
+            return f"load[{k}] is a {load.type}"
+    for bc in bcs:
+        if bc.twist is not None:
+            return f"the {bc.end} bc prescribes a twist"
+    return None
+
+
+def _check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects) -> bool:
+    """Resolve effects.torsion against the loads and supports; return whether it is active."""
+    demand = _torsion_demand(loads, bcs)
+    if effects.torsion is False:
+        if demand is not None:
+            raise SceneError(
+                "effects.torsion",
+                f"is false, but {demand}: a torque or a prescribed twist needs the torsion field; "
+                'set torsion = true or "auto", or remove the torque/twist',
+            )
+        return False
+    if effects.torsion is True:
+        active, reason = True, "effects.torsion = true"
+    else:
+        active, reason = demand is not None, demand
+    if active and rod.stiffness.GJ is None:
+        raise SceneError(
+            "rod.stiffness.GJ",
+            f"required: the torsion field is active ({reason}) and needs a positive torsional "
+            "stiffness GJ",
+        )
+    return active
+
+
+def _rigid_motion_allowed(analysis: Analysis, initial: Initial) -> bool:
+    """Motion may swing or fly freely: the mass regularises the step's Newton matrix.
+
+    Not with a static pre-solve, and not for the massless twist of "translational" or
+    "rotary" inertia (checked by the twist rule below).
+    """
+    return analysis.type == "dynamic" and initial.state == "reference"
+
+
+def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:
+    """Reject scenes with a rigid-body mode left free by the supports."""
+    kinds = tuple(bc.type for bc in bcs)
+    if rigid_motion_allowed and not torsion:
+        return
+    if "clamped" not in kinds and not rigid_motion_allowed:
+        if kinds == ("free", "free"):
+            raise SceneError(
+                "bc",
+                "no end is supported: the rod can translate and rotate freely; clamp an end or "
+                'pin both ends ([[bc]] with type = "clamped" or "pinned")',
+            )
+        if "free" in kinds:
+            pinned = ENDS[kinds.index("pinned")]
+            raise SceneError(
+                "bc",
+                f"the rod can rotate about its pinned {pinned}: clamp an end or pin both ends",
+            )
+    if "clamped" not in kinds and torsion:
+        raise SceneError(
+            "bc",
+            "the twist psi is free at both ends (a pinned end does not hold twist) while the "
+            "torsion field is active: clamp an end",
+        )
+
+
+def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:
+    for k, load in enumerate(loads):
+        if load.type == "gravity" and rod.rhoA is None:
+            raise SceneError(
+                f"load[{k}].type",
+                "gravity needs a mass per length: give rod.inertia.rhoA, or rod.section with "
+                "rod.material.density",
+            )
+
+
+def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | None:
+    """The plane normal determined by the scene's moments, or else by its in-plane vectors."""
+    for load in loads:
+        if load.type == "moment" and _norm(load.value) > 0:
+            n = _norm(load.value)
+            return (load.value[0] / n, load.value[1] / n, load.value[2] / n)
+    vectors = [ld.value for ld in loads if ld.type in VECTOR_LOADS and ld.type != "moment"]
+    for bc in bcs:
+        if bc.position is not None:
+            vectors.append(tuple(p - o for p, o in zip(bc.position, rod.origin, strict=True)))
+        if bc.direction is not None:
+            vectors.append(bc.direction)
+    normal = None
+    for v in vectors:
+        c = _cross(rod.direction, v)
+        if _norm(c) > 1e-9 * max(_norm(v), 1e-300):
+            normal = tuple(x / _norm(c) for x in c)
+            break
+    if normal is None:
+        return None
+    for v in vectors:
+        if abs(_dot(v, normal)) > PLANAR_TOL * max(_norm(v), rod.length):
+            return None
+    return normal
+
+
+def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
+    if effects.damping is not None and analysis.type != "dynamic":
+        raise SceneError("effects.damping", 'is used only with analysis.type = "dynamic"')
+    if analysis.type == "static":
+        return
+    if (
+        analysis.type == "dynamic"
+        and analysis.integrator == "energy"
+        and effects.inertia not in ("auto", "translational")
+    ):
+        raise SceneError(
+            "effects.inertia",
+            'integrator = "energy" conserves energy with the constant mass of inertia = '
+            f'"translational"; for "{effects.inertia}" use analysis.integrator = "alpha"',
+        )
+    if rod.rhoA is None:
+        raise SceneError(
+            "rod.inertia.rhoA",
+            f'required by analysis.type = "{analysis.type}": give the mass per length, or '
+            "rod.section with rod.material.density",
+        )
+    if effects.inertia in ("rotary", "rotary+spin") and rod.i_perp is None:
+        raise SceneError(
+            "rod.inertia.i_perp",
+            f'required by effects.inertia = "{effects.inertia}": the rotary inertia rho I',
+        )
+    if effects.inertia == "rotary+spin":
+        if rod.i_par is None:
+            raise SceneError(
+                "rod.inertia.i_par",
+                'required by effects.inertia = "rotary+spin": the spin inertia rho (I1 + I2)',
+            )
+        if not torsion:
+            raise SceneError(
+                "effects.inertia",
+                '"rotary+spin" gives the twist psi a rate, but psi is not a field: set '
+                "effects.torsion = true",
+            )
+
+
+def _check_planar_effect(
+    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects
+) -> None:
+    has_moment = any(ld.type == "moment" and _norm(ld.value) > 0 for ld in loads)
+    if effects.planar is False and has_moment:
+        raise SceneError(
+            "effects.planar",
+            "must not be false with a dead end moment: the four-field principle represents a "
+            "dead moment only for a rod that stays in the plane normal to it",
+        )
+    if effects.planar is True and _scene_plane(rod, bcs, loads) is None:
+        raise SceneError(
+            "effects.planar",
+            "is true, but the rod and its loads and targets determine no plane (all along the "
+            'rod, or out of one plane): use "auto" or false',
+        )
+
+
+def _check_planar(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> None:
+    """Admit dead end moments only in a planar scene normal to them."""
+    moments = [
+        (k, load.value)
+        for k, load in enumerate(loads)
+        if load.type == "moment" and isinstance(load.value, tuple) and _norm(load.value) > 0.0
+    ]
+    if not moments:
+        return
+    k0, m0 = moments[0]
+    normal = _scaled(m0, 1.0 / _norm(m0))
+
+    def reject(k: int, reason: str) -> None:
+        raise SceneError(f"load[{k}].value", f"{reason}; {_PLANAR_MESSAGE}")
+
+    what = f"the moment load[{k0}].value = {_show(m0)}"
+    if abs(_dot(rod.direction, normal)) > PLANAR_TOL:
+        reject(k0, f"{what} is not normal to the rod direction {_show(rod.direction)}")
+    for k, m in moments[1:]:
+        if _norm(_cross(m, normal)) > PLANAR_TOL * _norm(m):
+            reject(k, f"the moment {_show(m)} is not parallel to {what}")
+    for k, load in enumerate(loads):
+        f = load.value
+        if load.type in ("force", "distributed_force", "gravity") and isinstance(f, tuple):
+            if abs(_dot(f, normal)) > PLANAR_TOL * max(_norm(f), 1.0):
+                reject(k0, f"load[{k}] ({load.type} {_show(f)}) has a component along {what}")
+    for bc in bcs:
+        if bc.position is not None:
+            p = tuple(a - b for a, b in zip(bc.position, rod.origin, strict=True))
+            if abs(_dot(p, normal)) > PLANAR_TOL * max(_norm(p), rod.length):
+                reject(
+                    k0,
+                    f"the {bc.end} bc position {_show(bc.position)} leaves the plane through "
+                    f"rod.origin normal to {what}",
+                )
+        if bc.direction is not None and abs(_dot(bc.direction, normal)) > PLANAR_TOL:
+            reject(k0, f"the {bc.end} bc direction {_show(bc.direction)} is not normal to {what}")

@@ -1,0 +1,512 @@
+"""Parsers of the scene's TOML tables, one function a table (no DOLFINx)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+from fenics_rods.errors import SceneError
+from fenics_rods.scene.schema import (
+    ANALYSES,
+    AXIAL,
+    BC,
+    BC_TYPES,
+    DEFAULT_QUADRATURE_DEGREE,
+    ENDS,
+    INERTIA,
+    INITIAL_STATES,
+    INTEGRATORS,
+    LOAD_TYPES,
+    POINT_LOADS,
+    QUADRATURE_DEGREES,
+    SHAPES,
+    SQUARE_TORSION,
+    VECTOR_LOADS,
+    Analysis,
+    Discretisation,
+    Effects,
+    Initial,
+    Load,
+    Output,
+    Rod,
+    Stiffness,
+)
+from fenics_rods.scene.values import (
+    _POSITIVE,
+    _VECTOR,
+    SolverValue,
+    Vec3,
+    _array_of_tables,
+    _bool,
+    _check_keys,
+    _choice,
+    _direction,
+    _integer,
+    _pos,
+    _real,
+    _required,
+    _show,
+    _table,
+    _vector,
+)
+
+_TOP_KEYS = (
+    "rod",
+    "bc",
+    "load",
+    "initial",
+    "effects",
+    "analysis",
+    "discretisation",
+    "solver",
+    "output",
+)
+_INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude")
+_ROD_KEYS = (
+    "length",
+    "elements",
+    "origin",
+    "direction",
+    "grading",
+    "stiffness",
+    "section",
+    "material",
+    "inertia",
+)
+_STIFFNESS_KEYS = ("EA", "EI", "GJ")
+_SECTION_KEYS = {
+    "circle": ("shape", "radius"),
+    "annulus": ("shape", "outer_radius", "inner_radius"),
+    "rectangle": ("shape", "width", "height"),
+    "square": ("shape", "side"),
+}
+_MATERIAL_KEYS = ("E", "nu", "G", "density")
+_INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
+_BC_KEYS = ("end", "type", "position", "direction", "twist", "motion")
+_MOTION_KEYS = ("amplitude", "frequency")
+_LOAD_KEYS = ("type", "end", "value")
+_EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
+_DAMPING_KEYS = ("mass", "stiffness")
+_ANALYSIS_KEYS = (
+    "type",
+    "load_steps",
+    "max_step_cuts",
+    "modes",
+    "t_end",
+    "dt",
+    "integrator",
+    "rho_inf",
+    "output_every",
+)
+_DISCRETISATION_KEYS = ("axial", "quadrature_degree")
+_OUTPUT_KEYS = ("dir", "xdmf", "png")
+_OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
+
+
+# --------------------------------------------------------------------------- tables
+
+
+def _parse_rod(value: object) -> Rod:
+    rod = _table(value, "rod")
+    _check_keys(rod, "rod", _ROD_KEYS)
+    length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
+    elements = _integer(
+        _required(rod, "elements", "rod", "an integer >= 1"),
+        "rod.elements",
+        "an integer >= 1",
+        lambda n: n >= 1,
+    )
+    origin = _vector(rod.get("origin", (0.0, 0.0, 0.0)), "rod.origin")
+    direction = _direction(rod.get("direction", (1.0, 0.0, 0.0)), "rod.direction")
+    grading = _real(rod.get("grading", 1.0), "rod.grading", _POSITIVE, _pos)
+
+    has_stiffness = "stiffness" in rod
+    has_section = "section" in rod
+    if has_stiffness and has_section:
+        raise SceneError(
+            "rod.stiffness",
+            "give either rod.stiffness or rod.section (with rod.material), not both",
+        )
+    if not has_stiffness and not has_section:
+        raise SceneError(
+            "rod.stiffness",
+            "required: give either rod.stiffness (EA, EI, GJ) or rod.section with rod.material",
+        )
+
+    inertia = _table(rod.get("inertia", {}), "rod.inertia")
+    _check_keys(inertia, "rod.inertia", _INERTIA_KEYS)
+    rho_a: float | None = None
+    if "rhoA" in inertia:
+        rho_a = _real(inertia["rhoA"], "rod.inertia.rhoA", _POSITIVE, _pos)
+    i_perp = (
+        _real(inertia["i_perp"], "rod.inertia.i_perp", _POSITIVE, _pos)
+        if ("i_perp" in inertia)
+        else None
+    )
+    i_par = (
+        _real(inertia["i_par"], "rod.inertia.i_par", _POSITIVE, _pos)
+        if ("i_par" in inertia)
+        else None
+    )
+
+    radius: float | None = None
+    if has_stiffness:
+        if "material" in rod:
+            raise SceneError(
+                "rod.material",
+                "is used only with rod.section; with rod.stiffness give the mass per length "
+                "as rod.inertia.rhoA",
+            )
+        stiffness = _parse_stiffness(rod["stiffness"])
+    else:
+        area, inertia_moment, torsion_constant, radius = _parse_section(rod["section"])
+        if "material" not in rod:
+            raise SceneError(
+                "rod.material", "required with rod.section: a table with E, nu or G, density"
+            )
+        young, shear, density = _parse_material(rod["material"])
+        stiffness = Stiffness(
+            EA=young * area, EI=young * inertia_moment, GJ=shear * torsion_constant
+        )
+        if density is not None:
+            rho_a = density * area if rho_a is None else rho_a
+            i_perp = density * inertia_moment if i_perp is None else i_perp
+            i_par = 2.0 * density * inertia_moment if i_par is None else i_par
+
+    return Rod(
+        length=length,
+        elements=elements,
+        origin=origin,
+        direction=direction,
+        grading=grading,
+        stiffness=stiffness,
+        rhoA=rho_a,
+        radius=radius,
+        i_perp=i_perp,
+        i_par=i_par,
+    )
+
+
+def _parse_stiffness(value: object) -> Stiffness:
+    table = _table(value, "rod.stiffness")
+    _check_keys(table, "rod.stiffness", _STIFFNESS_KEYS)
+    ea = _real(
+        _required(table, "EA", "rod.stiffness", _POSITIVE), "rod.stiffness.EA", _POSITIVE, _pos
+    )
+    ei = _real(
+        _required(table, "EI", "rod.stiffness", _POSITIVE), "rod.stiffness.EI", _POSITIVE, _pos
+    )
+    gj = None
+    if "GJ" in table:
+        gj = _real(table["GJ"], "rod.stiffness.GJ", _POSITIVE, _pos)
+    return Stiffness(EA=ea, EI=ei, GJ=gj)
+
+
+def _parse_section(value: object) -> tuple[float, float, float, float]:
+    """Return area A, second moment I, torsion constant J and a picture radius."""
+    key = "rod.section"
+    table = _table(value, key)
+    shapes = ", ".join(f'"{s}"' for s in SHAPES)
+    if "shape" not in table:
+        raise SceneError(f"{key}.shape", f"required: one of {shapes}")
+    shape = _choice(table["shape"], f"{key}.shape", SHAPES)
+    _check_keys(table, key, _SECTION_KEYS[shape], f'[{key}] with shape = "{shape}"')
+
+    def length(name: str) -> float:
+        raw = _required(table, name, key, _POSITIVE)
+        return _real(raw, f"{key}.{name}", _POSITIVE, _pos)
+
+    if shape == "circle":
+        r = length("radius")
+        return math.pi * r**2, math.pi * r**4 / 4.0, math.pi * r**4 / 2.0, r
+    if shape == "annulus":
+        ro = length("outer_radius")
+        ri = length("inner_radius")
+        if ri >= ro:
+            raise SceneError(
+                f"{key}.inner_radius",
+                f"must be a positive number smaller than outer_radius = {_show(ro)}, "
+                f"got {_show(table['inner_radius'])}",
+            )
+        second = math.pi * (ro**4 - ri**4) / 4.0
+        return math.pi * (ro**2 - ri**2), second, 2.0 * second, ro
+    if shape == "rectangle":
+        width = length("width")
+        height = length("height")
+        if height != width:
+            raise SceneError(
+                f"{key}.height",
+                f"must equal width = {_show(width)} for now, got {_show(table['height'])}: a "
+                "rectangle with unequal sides has two bending stiffnesses and needs the mixed "
+                "principle, not available yet",
+            )
+        side = width
+    else:
+        side = length("side")
+    return side**2, side**4 / 12.0, SQUARE_TORSION * side**4, side / 2.0
+
+
+def _parse_material(value: object) -> tuple[float, float, float | None]:
+    """Return Young's modulus E, shear modulus G and density (or None)."""
+    key = "rod.material"
+    table = _table(value, key)
+    _check_keys(table, key, _MATERIAL_KEYS)
+    young = _real(_required(table, "E", key, _POSITIVE), f"{key}.E", _POSITIVE, _pos)
+    if "nu" in table and "G" in table:
+        raise SceneError(f"{key}.G", "give exactly one of nu or G, got both")
+    if "nu" in table:
+        nu = _real(table["nu"], f"{key}.nu", "a number in (-1, 0.5]", lambda x: -1.0 < x <= 0.5)
+        shear = young / (2.0 * (1.0 + nu))
+    elif "G" in table:
+        shear = _real(table["G"], f"{key}.G", _POSITIVE, _pos)
+    else:
+        raise SceneError(f"{key}.nu", "required: give exactly one of nu (in (-1, 0.5]) or G (> 0)")
+    density = None
+    if "density" in table:
+        density = _real(table["density"], f"{key}.density", _POSITIVE, _pos)
+    return young, shear, density
+
+
+def _parse_bcs(value: object) -> tuple[BC, BC]:
+    entries = _array_of_tables(value, "bc")
+    found: dict[str, BC] = {}
+    for k, raw in enumerate(entries):
+        key = f"bc[{k}]"
+        table = _table(raw, key)
+        _check_keys(table, key, _BC_KEYS)
+        ends = ", ".join(f'"{e}"' for e in ENDS)
+        end = _choice(_required(table, "end", key, f"one of {ends}"), f"{key}.end", ENDS)
+        if end in found:
+            raise SceneError(
+                f"{key}.end", f'each end may have at most one [[bc]]; "{end}" is given twice'
+            )
+        types = ", ".join(f'"{t}"' for t in BC_TYPES)
+        kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", BC_TYPES)
+        position = direction = twist = None
+        if "position" in table:
+            if kind == "free":
+                raise SceneError(
+                    f"{key}.position",
+                    'only a "clamped" or "pinned" end can be moved; this end is "free"',
+                )
+            position = _vector(table["position"], f"{key}.position")
+        if "direction" in table:
+            if kind != "clamped":
+                raise SceneError(
+                    f"{key}.direction",
+                    f'only a "clamped" end has a prescribed direction; this end is "{kind}"',
+                )
+            direction = _direction(table["direction"], f"{key}.direction")
+        if "twist" in table:
+            if kind != "clamped":
+                raise SceneError(
+                    f"{key}.twist",
+                    f'only a "clamped" end has a prescribed twist; this end is "{kind}"',
+                )
+            twist = _real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
+        motion = None
+        if "motion" in table:
+            if kind == "free":
+                raise SceneError(
+                    f"{key}.motion",
+                    'only a "clamped" or "pinned" end can be shaken; this end is "free"',
+                )
+            mtable = _table(table["motion"], f"{key}.motion")
+            _check_keys(mtable, f"{key}.motion", _MOTION_KEYS)
+            amplitude = _vector(
+                _required(mtable, "amplitude", f"{key}.motion", "a vector"),
+                f"{key}.motion.amplitude",
+            )
+            frequency = _real(
+                _required(mtable, "frequency", f"{key}.motion", _POSITIVE),
+                f"{key}.motion.frequency",
+                _POSITIVE,
+                _pos,
+            )
+            motion = (amplitude, frequency)
+            if position is not None:
+                raise SceneError(
+                    f"{key}.motion",
+                    "shakes the end about its reference position: give motion or position, "
+                    "not both",
+                )
+        found[end] = BC(
+            end=end, type=kind, position=position, direction=direction, twist=twist, motion=motion
+        )
+    free = {e: BC(e, "free", None, None, None) for e in ENDS}
+    return found.get("start", free["start"]), found.get("end", free["end"])
+
+
+def _parse_initial(value: object) -> Initial:
+    table = _table(value, "initial")
+    _check_keys(table, "initial", _INITIAL_KEYS)
+    state = _choice(table.get("state", "reference"), "initial.state", INITIAL_STATES)
+    loads = _parse_loads(table.get("load", []), "initial.load")
+    if loads and state != "static":
+        raise SceneError("initial.load", 'is used only with initial.state = "static"')
+    velocity = None
+    if "velocity" in table:
+        velocity = _vector(table["velocity"], "initial.velocity")
+    mode = amplitude = None
+    if "mode" in table:
+        mode = _integer(table["mode"], "initial.mode", "an integer >= 1", lambda n: n >= 1)
+        if state != "reference":
+            raise SceneError("initial.mode", 'is used only with initial.state = "reference"')
+        amplitude = _real(
+            _required(table, "amplitude", "initial", _POSITIVE),
+            "initial.amplitude",
+            _POSITIVE,
+            _pos,
+        )
+    elif "amplitude" in table:
+        raise SceneError("initial.amplitude", "is used only with initial.mode")
+    return Initial(state=state, loads=loads, velocity=velocity, mode=mode, amplitude=amplitude)
+
+
+def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
+    entries = _array_of_tables(value, prefix)
+    loads = []
+    types = ", ".join(f'"{t}"' for t in LOAD_TYPES)
+    ends = ", ".join(f'"{e}"' for e in ENDS)
+    for k, raw in enumerate(entries):
+        key = f"{prefix}[{k}]"
+        table = _table(raw, key)
+        _check_keys(table, key, _LOAD_KEYS)
+        kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES)
+        end = None
+        if kind in POINT_LOADS:
+            end = _choice(
+                _required(table, "end", key, f"one of {ends} for a {kind}"), f"{key}.end", ENDS
+            )
+        elif "end" in table:
+            raise SceneError(
+                f"{key}.end",
+                f"is allowed only for the point loads force, moment and torque, not for {kind}",
+            )
+        load_value: Vec3 | float
+        if kind in VECTOR_LOADS:
+            load_value = _vector(_required(table, "value", key, _VECTOR), f"{key}.value")
+        else:
+            load_value = _real(_required(table, "value", key, "a finite number"), f"{key}.value")
+        loads.append(Load(type=kind, end=end, value=load_value))
+    return tuple(loads)
+
+
+def _parse_effects(value: object) -> Effects:
+    table = _table(value, "effects")
+    _check_keys(table, "effects", _EFFECTS_KEYS)
+    torsion = table.get("torsion", "auto")
+    if not (isinstance(torsion, bool) or torsion == "auto"):
+        raise SceneError("effects.torsion", f'must be "auto", true or false, got {_show(torsion)}')
+    planar = table.get("planar", "auto")
+    if not (isinstance(planar, bool) or planar == "auto"):
+        raise SceneError("effects.planar", f'must be "auto", true or false, got {_show(planar)}')
+    inertia = _choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
+    damping = None
+    if "damping" in table:
+        dtable = _table(table["damping"], "effects.damping")
+        _check_keys(dtable, "effects.damping", _DAMPING_KEYS)
+        coeffs = tuple(
+            _real(dtable.get(k, 0.0), f"effects.damping.{k}", "a number >= 0", lambda x: x >= 0)
+            for k in _DAMPING_KEYS
+        )
+        damping = coeffs if any(c > 0 for c in coeffs) else None
+    return Effects(torsion=torsion, planar=planar, inertia=inertia, damping=damping)
+
+
+def _parse_analysis(value: object) -> Analysis:
+    table = _table(value, "analysis")
+    _check_keys(table, "analysis", _ANALYSIS_KEYS)
+    kind = table.get("type", "static")
+    if not isinstance(kind, str) or kind not in ANALYSES:
+        allowed = ", ".join(f'"{a}"' for a in ANALYSES)
+        raise SceneError("analysis.type", f"must be {allowed}, got {_show(kind)}")
+    steps = _integer(
+        table.get("load_steps", 1), "analysis.load_steps", "an integer >= 1", lambda n: n >= 1
+    )
+    cuts = _integer(
+        table.get("max_step_cuts", 10),
+        "analysis.max_step_cuts",
+        "an integer >= 0",
+        lambda n: n >= 0,
+    )
+    modes = _integer(table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1)
+    if "modes" in table and kind != "modal":
+        raise SceneError("analysis.modes", 'is used only with analysis.type = "modal"')
+    dynamic = {}
+    if kind == "dynamic":
+        for name in ("t_end", "dt"):
+            dynamic[name] = _real(
+                _required(table, name, "analysis", _POSITIVE), f"analysis.{name}", _POSITIVE, _pos
+            )
+        dynamic["integrator"] = _choice(
+            table.get("integrator", "energy"), "analysis.integrator", INTEGRATORS
+        )
+        dynamic["rho_inf"] = _real(
+            table.get("rho_inf", 0.8),
+            "analysis.rho_inf",
+            "a number in [0, 1]",
+            lambda x: 0.0 <= x <= 1.0,
+        )
+        dynamic["output_every"] = _integer(
+            table.get("output_every", 1),
+            "analysis.output_every",
+            "an integer >= 1",
+            lambda n: n >= 1,
+        )
+        if dynamic["dt"] > dynamic["t_end"]:
+            raise SceneError("analysis.dt", f"must not exceed t_end = {_show(dynamic['t_end'])}")
+    else:
+        for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
+            if name in table:
+                raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
+    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts, modes=modes, **dynamic)
+
+
+def _parse_discretisation(value: object) -> Discretisation:
+    table = _table(value, "discretisation")
+    _check_keys(table, "discretisation", _DISCRETISATION_KEYS)
+    axial = _choice(table.get("axial", "reduced"), "discretisation.axial", AXIAL)
+    lo, hi = QUADRATURE_DEGREES
+    degree = _integer(
+        table.get("quadrature_degree", DEFAULT_QUADRATURE_DEGREE),
+        "discretisation.quadrature_degree",
+        f"an integer in [{lo}, {hi}]",
+        lambda n: lo <= n <= hi,
+    )
+    return Discretisation(axial=axial, quadrature_degree=degree)
+
+
+def _parse_solver(value: object) -> dict[str, SolverValue]:
+    table = _table(value, "solver")
+    options: dict[str, SolverValue] = {}
+    for name, option in table.items():
+        key = f"solver.{name}"
+        if not isinstance(name, str) or _OPTION_NAME.fullmatch(name) is None:
+            raise SceneError(
+                key,
+                "a PETSc option name must consist of letters, digits and '_' only (written "
+                f"without the leading '-'), got {_show(name)}",
+            )
+        if isinstance(option, bool | str | int):
+            options[name] = option
+        elif isinstance(option, float) and math.isfinite(option):
+            options[name] = float(option)
+        else:
+            raise SceneError(
+                key, f"must be a string, integer, finite float or boolean, got {_show(option)}"
+            )
+    return options
+
+
+def _parse_output(value: object) -> Output:
+    table = _table(value, "output")
+    _check_keys(table, "output", _OUTPUT_KEYS)
+    directory = table.get("dir")
+    if directory is not None and (not isinstance(directory, str) or not directory):
+        raise SceneError("output.dir", f"must be a non-empty string, got {_show(directory)}")
+    return Output(
+        dir=directory,
+        xdmf=_bool(table.get("xdmf", True), "output.xdmf"),
+        png=_bool(table.get("png", True), "output.png"),
+    )
