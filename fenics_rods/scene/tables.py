@@ -84,6 +84,13 @@ _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
 _BC_KEYS = ("end", "type", "position", "direction", "twist", "motion")
 _MOTION_KEYS = ("amplitude", "frequency")
+#: [[bc]] targets: the support types that may have them, and what they do
+_BC_TARGETS = {
+    "position": (("clamped", "pinned"), "can be moved"),
+    "direction": (("clamped",), "has a prescribed direction"),
+    "twist": (("clamped",), "has a prescribed twist"),
+    "motion": (("clamped", "pinned"), "can be shaken"),
+}
 _LOAD_KEYS = ("type", "end", "value")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
@@ -282,35 +289,21 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
             )
         types = ", ".join(f'"{t}"' for t in BC_TYPES)
         kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", BC_TYPES)
+        for name, (kinds, verb) in _BC_TARGETS.items():
+            if name in table and kind not in kinds:
+                allowed = " or ".join(f'"{k}"' for k in kinds)
+                raise SceneError(
+                    f"{key}.{name}", f'only a {allowed} end {verb}; this end is "{kind}"'
+                )
         position = direction = twist = None
         if "position" in table:
-            if kind == "free":
-                raise SceneError(
-                    f"{key}.position",
-                    'only a "clamped" or "pinned" end can be moved; this end is "free"',
-                )
             position = _vector(table["position"], f"{key}.position")
         if "direction" in table:
-            if kind != "clamped":
-                raise SceneError(
-                    f"{key}.direction",
-                    f'only a "clamped" end has a prescribed direction; this end is "{kind}"',
-                )
             direction = _direction(table["direction"], f"{key}.direction")
         if "twist" in table:
-            if kind != "clamped":
-                raise SceneError(
-                    f"{key}.twist",
-                    f'only a "clamped" end has a prescribed twist; this end is "{kind}"',
-                )
             twist = _real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
         motion = None
         if "motion" in table:
-            if kind == "free":
-                raise SceneError(
-                    f"{key}.motion",
-                    'only a "clamped" or "pinned" end can be shaken; this end is "free"',
-                )
             mtable = _table(table["motion"], f"{key}.motion")
             _check_keys(mtable, f"{key}.motion", _MOTION_KEYS)
             amplitude = _vector(
