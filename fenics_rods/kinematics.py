@@ -32,11 +32,6 @@ def curvature_squared(r_s: Expr, r_ss: Expr) -> Expr:
     return (a * ufl.dot(r_ss, r_ss) - ufl.dot(r_s, r_ss) ** 2) / a**2
 
 
-def curvature_vector(r_s: Expr, r_ss: Expr) -> Expr:
-    """kappa = d x d' = (r' x r'') / |r'|^2, the spatial curvature vector (eq-strains-spatial)."""
-    return ufl.cross(r_s, r_ss) / ufl.dot(r_s, r_s)
-
-
 def invariants(r_s: Expr, r_ss: Expr) -> tuple[Expr, Expr, Expr]:
     """(a, b, c) = (r'.r', r''.r'', r'.r''): quadratic in r, the arguments of the energy."""
     return ufl.dot(r_s, r_s), ufl.dot(r_ss, r_ss), ufl.dot(r_s, r_ss)

@@ -135,7 +135,7 @@ def run(
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
     if scene.analysis.type == "dynamic":
-        return _run_dynamic(scene, model, out_dir, comm, orientation, t_start, progress)
+        return _run_dynamic(scene, model, out_dir, comm, t_start, progress)
     static_options, modal_options = _split_options(scene.petsc_options)
     solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
@@ -234,14 +234,13 @@ def _run_dynamic(
     model: FourFieldStatics,
     out_dir: str | Path | None,
     comm: MPI.Comm,
-    orientation: Orientation,
     t_start: float,
     progress: Callable[[int, int, float], None] | None = None,
 ) -> RunResult:
     """A dynamic run (fenics_rods.runner_dynamics) with the common summary and files."""
     from fenics_rods.runner_dynamics import run_dynamic
 
-    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, orientation, progress)
+    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, progress)
     tip = model.end_state("end")
     summary = {
         "converged": ok,

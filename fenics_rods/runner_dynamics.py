@@ -15,7 +15,6 @@ from mpi4py import MPI
 from fenics_rods import DOLFINX_VERSION, __version__, io
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
-from fenics_rods.meshes.interval import Orientation
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
@@ -104,7 +103,6 @@ def run_dynamic(
     model: FourFieldStatics,
     out_dir: str | Path | None,
     comm: MPI.Comm,
-    orientation: Orientation,
     progress: Callable[[int, int, float], None] | None = None,
 ) -> tuple[bool, dict, list[dict], dict]:
     """Integrate from t = 0 to t_end; returns (converged, summary parts, history, files).

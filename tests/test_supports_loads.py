@@ -54,7 +54,10 @@ def test_only_the_effects_asked_for_are_solved():
 
 
 def test_distributed_torque():
-    """GJ psi'' = -m, psi(0) = 0, psi'(L) = 0: psi(L) = m L^2/(2 GJ) (P1 is nodally exact)."""
+    """GJ psi'' = -m, psi(0) = 0, psi'(L) = 0: psi(L) = m L^2/(2 GJ).
+
+    psi is a quadratic here, which the cubic Hermite twist represents exactly.
+    """
     m, GJ = 0.2, 0.5
     data = cantilever(8, GJ=GJ, loads=[{"type": "distributed_torque", "value": m}])
     assert solve(data).summary["tip"]["twist"] == pytest.approx(m / (2 * GJ), rel=1e-12)

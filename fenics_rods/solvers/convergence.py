@@ -35,7 +35,6 @@ class FloorAwareTest:
         self.stagnant = 0
         self.f0 = math.inf
         self.previous = math.inf
-        self.at_floor = False
 
     def __call__(self, snes: PETSc.SNES, its: int, norms: tuple[float, float, float]) -> int:
         xnorm, gnorm, fnorm = norms
@@ -43,7 +42,7 @@ class FloorAwareTest:
         if not math.isfinite(fnorm):
             return Reason.DIVERGED_FUNCTION_NANORINF
         if its == 0:
-            self.f0, self.previous, self.at_floor, self.stagnant = fnorm, fnorm, False, 0
+            self.f0, self.previous, self.stagnant = fnorm, fnorm, 0
             return Reason.CONVERGED_FNORM_ABS if fnorm <= atol else Reason.ITERATING
         reason = Reason.ITERATING
         floor = fnorm <= self.floor_rtol * self.f0 and fnorm > 0.5 * self.previous
@@ -55,7 +54,6 @@ class FloorAwareTest:
         elif gnorm <= stol * xnorm:
             reason = Reason.CONVERGED_SNORM_RELATIVE
         elif floor and (gnorm <= self.floor_stol * xnorm or self.stagnant >= self.patience):
-            self.at_floor = True
             reason = Reason.CONVERGED_SNORM_RELATIVE
         elif its >= max_it:
             reason = Reason.DIVERGED_MAX_IT

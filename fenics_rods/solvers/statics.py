@@ -22,7 +22,6 @@ import numpy as np
 from dolfinx.fem.petsc import NonlinearProblem
 from petsc4py import PETSc
 
-from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms.contract import StaticModel
 
 log = logging.getLogger(__name__)
@@ -190,11 +189,4 @@ class StaticSolver:
         self.problem.x.destroy()
 
 
-def require_converged(result: StaticResult) -> StaticResult:
-    """Raise :class:`ConvergenceError` unless the whole load path converged."""
-    if not result.converged:
-        raise ConvergenceError(result.message or "the static solve did not converge")
-    return result
-
-
-__all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options", "require_converged"]
+__all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options"]
