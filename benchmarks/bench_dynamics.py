@@ -5,7 +5,9 @@ and the table between the README's ``bench:dynamics`` markers:
 - the energy-conserving scheme over 10,000 steps at dt = T1/20 on a cantilever released from a
   bent 3D static state (EA L^2/EI = 1e4): max |E - E0|/E0;
 - generalised-alpha (rho_inf = 0.8) on the same motion: energy error versus dt;
-- time and Newton iterations per step versus elements, per integrator and kinetic energy.
+- time and Newton iterations per step versus elements (64 .. 4096), per integrator;
+- the same versus dt (T1/10 .. T1/80) at 256 elements;
+- the cost of each effect (translational, rotary, rotary+spin, Rayleigh damping) at 256 elements.
 """
 
 from __future__ import annotations
@@ -32,17 +34,26 @@ T1 = 2 * math.pi / euler_bernoulli_clamped_free_beta(1)[0] ** 2
 
 def released(elements: int, steps: int, dt: float, **analysis) -> dict:
     inertia = analysis.pop("inertia", None)
+    damping = analysis.pop("damping", None)
     data = cantilever(
         elements,
-        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4}},
+        GJ=0.8,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4, "i_par": 2e-4}},
         analysis={"type": "dynamic", "t_end": steps * dt, "dt": dt} | analysis,
         initial={
             "state": "static",
             "load": [{"type": "force", "end": "end", "value": [0, 1, 1.5]}],
         },
     )
+    effects = {}
     if inertia:
-        data["effects"] = {"inertia": inertia}
+        effects["inertia"] = inertia
+    if inertia == "rotary+spin":
+        effects["torsion"] = True
+    if damping:
+        effects["damping"] = damping
+    if effects:
+        data["effects"] = effects
     return data
 
 
@@ -60,25 +71,62 @@ def summary(data: dict) -> dict:
     }
 
 
+def _cost(r: dict) -> str:
+    if not r["converged"]:
+        return f"did not converge (stopped after {r['steps']} steps) |"
+    return f"{r['ms_per_step']:.1f} | {r['its_per_step']:.1f}"
+
+
 def main() -> None:
     long_run = summary(released(16, 10_000, T1 / 20))
     alpha = {
         n: summary(released(16, 20 * n, T1 / n, integrator="alpha", rho_inf=0.8))
         for n in (20, 40, 80)
     }
-    cost = []
-    for elements in (64, 256, 1024):
+    cost, steps = [], 20
+    for elements in (64, 256, 1024, 4096):
         for integrator, inertia in (
             ("energy", "translational"),
             ("alpha", "translational"),
             ("alpha", "rotary"),
         ):
-            row = summary(released(elements, 40, T1 / 20, integrator=integrator, inertia=inertia))
+            scene = released(elements, steps, T1 / 20, integrator=integrator, inertia=inertia)
+            row = summary(scene)
             cost.append({"elements": elements, "integrator": integrator, "inertia": inertia} | row)
+    by_dt = []
+    for n in (10, 20, 40, 80):
+        for integrator in ("energy", "alpha"):
+            scene = released(256, steps, T1 / n, integrator=integrator, inertia="translational")
+            row = summary(scene)
+            by_dt.append({"per_period": n, "integrator": integrator} | row)
+    effects = []
+    rayleigh = {"mass": 0.1, "stiffness": 1e-4}
+    for integrator, inertia, damping in (
+        ("energy", "translational", None),
+        ("energy", "translational", rayleigh),
+        ("alpha", "translational", None),
+        ("alpha", "translational", rayleigh),
+        ("alpha", "rotary", None),
+        ("alpha", "rotary+spin", None),
+        ("alpha", "rotary+spin", rayleigh),
+    ):
+        row = summary(
+            released(256, steps, T1 / 20, integrator=integrator, inertia=inertia, damping=damping)
+        )
+        label = inertia + (" + damping" if damping else "")
+        effects.append({"integrator": integrator, "effects": label} | row)
     stamp = datetime.date.today().isoformat()
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
-    data = {"date": stamp, "machine": machine(), "long_run": long_run, "alpha": alpha, "cost": cost}
+    data = {
+        "date": stamp,
+        "machine": machine(),
+        "long_run": long_run,
+        "alpha": alpha,
+        "cost": cost,
+        "by_dt": by_dt,
+        "effects": effects,
+    }
     (out / "dynamics.json").write_text(json.dumps(data, indent=2) + "\n")
     lines = [
         f"Measured {stamp} on {machine()}: a cantilever (EA L²/EI = 1e4, 16 elements) released "
@@ -92,20 +140,31 @@ def main() -> None:
             for n, a in alpha.items()
         ),
         "",
+        f"Cost per step ({steps} steps from the same release, dt = T1/20):",
+        "",
         "| elements | integrator | kinetic energy | ms / step | Newton its / step |",
         "|---:|---|---|---:|---:|",
     ]
-    for r in cost:
-        if not r["converged"]:
-            lines.append(
-                f"| {r['elements']} | {r['integrator']} | {r['inertia']} | did not converge "
-                f"(stopped after {r['steps']} steps) | |"
-            )
-            continue
-        lines.append(
-            f"| {r['elements']} | {r['integrator']} | {r['inertia']} | {r['ms_per_step']:.1f} | "
-            f"{r['its_per_step']:.1f} |"
-        )
+    lines += [
+        f"| {r['elements']} | {r['integrator']} | {r['inertia']} | {_cost(r)} |" for r in cost
+    ]
+    lines += [
+        "",
+        "Versus the time step (256 elements, translational inertia):",
+        "",
+        "| dt | integrator | ms / step | Newton its / step |",
+        "|---|---|---:|---:|",
+    ]
+    lines += [f"| T1/{r['per_period']} | {r['integrator']} | {_cost(r)} |" for r in by_dt]
+    lines += [
+        "",
+        f"Cost of each effect (256 elements, dt = T1/20; damping a_M = {rayleigh['mass']}, "
+        f"a_K = {rayleigh['stiffness']}; rotary+spin switches torsion on: a twist field):",
+        "",
+        "| integrator | effects | ms / step | Newton its / step |",
+        "|---|---|---:|---:|",
+    ]
+    lines += [f"| {r['integrator']} | {r['effects']} | {_cost(r)} |" for r in effects]
     text = "\n".join(lines)
     print(text)
     if "--no-readme" not in sys.argv:

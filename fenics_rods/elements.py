@@ -16,6 +16,12 @@ a plane::
     u[2 dim]       psi    twist relative to the parallel-transported frame (four-field only)
     u[2 dim + 1]   psi'   its arc-length derivative: psi is cubic Hermite too
 
+The mixed principle has no psi; instead (always with dim = 3)::
+
+    u[6:9]         a      carrier of the first section axis: e1 = a projected normal to d
+    u[9:12]        a'     its arc-length derivative (a is cubic Hermite like r)
+    u[12:16]       lam    multipliers of the nodal gauge conditions of a (fenics_rods.forms.mixed)
+
 psi is C1 cubic Hermite like r rather than P1 Lagrange: P1 puts a 2.5e-5 relative error on
 the first torsional frequency at 64 elements (measured), cubic Hermite below 1e-6; the torque
 at a vertex and the clamp (psi fixed, psi' free) stay nodal operations.
@@ -53,6 +59,7 @@ class Layout:
 
     dim: int
     with_twist: bool
+    with_frame: bool = False
 
     @property
     def rho(self) -> slice:
@@ -71,7 +78,22 @@ class Layout:
         return 2 * self.dim + 1
 
     @property
+    def a(self) -> slice:
+        return slice(2 * self.dim, 2 * self.dim + 3)
+
+    @property
+    def a_s(self) -> slice:
+        return slice(2 * self.dim + 3, 2 * self.dim + 6)
+
+    @property
+    def lam(self) -> slice:
+        return slice(2 * self.dim + 6, 2 * self.dim + 10)
+
+    @property
     def block_size(self) -> int:
+        if self.with_frame:
+            assert self.dim == 3 and not self.with_twist
+            return 16
         return 2 * self.dim + (2 if self.with_twist else 0)
 
 
@@ -103,6 +125,15 @@ def reference_coordinate(domain: mesh.Mesh) -> fem.Function:
     xi.x.array[dofs[:, 0]] = 0.0
     xi.x.array[dofs[:, 1]] = 1.0
     return xi
+
+
+def _hermite(x: ufl.core.expr.Expr) -> tuple[tuple, tuple, tuple]:
+    """Cubic Hermite shape functions (H00, H10, H01, H11) on [0, 1] and their first and second
+    derivatives in x (values and slopes at x = 0 and x = 1)."""
+    values = (1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, x**3 - x**2)
+    first = (6 * x**2 - 6 * x, 1 - 4 * x + 3 * x**2, 6 * x - 6 * x**2, 3 * x**2 - 2 * x)
+    second = (12 * x - 6, 6 * x - 4, 6 - 12 * x, 6 * x - 2)
+    return values, first, second
 
 
 def _cell_jump(f: ufl.core.expr.Expr, domain: mesh.Mesh) -> ufl.core.expr.Expr:
@@ -177,15 +208,7 @@ def centreline(
     rho, q = layout.rho, layout.q
     r0, r1 = offset + frame * vec(u0, rho), offset + frame * vec(u1, rho)
     s0, s1 = columns(t0) * vec(u0, q), columns(t1) * vec(u1, q)
-    x = xi
-    h00, h10, h01, h11 = (
-        1 - 3 * x**2 + 2 * x**3,
-        x - 2 * x**2 + x**3,
-        3 * x**2 - 2 * x**3,
-        x**3 - x**2,
-    )
-    d00, d10, d01, d11 = 6 * x**2 - 6 * x, 1 - 4 * x + 3 * x**2, 6 * x - 6 * x**2, 3 * x**2 - 2 * x
-    e00, e10, e01, e11 = 12 * x - 6, 6 * x - 4, 6 - 12 * x, 6 * x - 2
+    (h00, h10, h01, h11), (d00, d10, d01, d11), (e00, e10, e01, e11) = _hermite(xi)
 
     r = h00 * r0 + h * h10 * s0 + h01 * r1 + h * h11 * s1
     r_s = (d00 * r0 + d01 * r1) / h + d10 * s0 + d11 * s1
@@ -209,6 +232,49 @@ def centreline(
         r_s_nodal=columns(basis) * vec(u, q),
         jacobian=abs(h) / mesh_length,
         cell_length=abs(h),
+    )
+
+
+@dataclass(frozen=True)
+class FrameCarrier:
+    """UFL expressions of the section-axis carrier a (mixed principle).
+
+    Attributes:
+        a: cubic Hermite interpolant a(S) of the nodal values and slopes.
+        a_s: a' = da/dS.
+        a_nodal, a_s_nodal: the P1 nodal fields (exact at vertices).
+    """
+
+    a: ufl.core.expr.Expr
+    a_s: ufl.core.expr.Expr
+    a_nodal: ufl.core.expr.Expr
+    a_s_nodal: ufl.core.expr.Expr
+
+
+def frame_carrier(
+    u: fem.Function | ufl.core.expr.Expr,
+    layout: Layout,
+    xi: fem.Function,
+    arclength: fem.Function,
+) -> FrameCarrier:
+    """Cubic Hermite interpolant in S of the nodal (a, a') of ``u`` (slopes in physical units)."""
+    domain = xi.function_space.mesh
+    du = _cell_jump(u, domain)
+    u0 = u - xi * du
+    u1 = u0 + du
+    h = _cell_jump(arclength, domain)
+
+    def vec(w: ufl.core.expr.Expr, rng: slice) -> ufl.core.expr.Expr:
+        return ufl.as_vector([w[i] for i in range(rng.start, rng.stop)])
+
+    a0, a1 = vec(u0, layout.a), vec(u1, layout.a)
+    s0, s1 = vec(u0, layout.a_s), vec(u1, layout.a_s)
+    (h00, h10, h01, h11), (d00, d10, d01, d11), _ = _hermite(xi)
+    return FrameCarrier(
+        a=h00 * a0 + h * h10 * s0 + h01 * a1 + h * h11 * s1,
+        a_s=(d00 * a0 + d01 * a1) / h + d10 * s0 + d11 * s1,
+        a_nodal=vec(u, layout.a),
+        a_s_nodal=vec(u, layout.a_s),
     )
 
 

@@ -60,17 +60,50 @@ class FourFieldStatics:
         mass_per_length: float | None = None,
         plane_normal: np.ndarray | None = None,
     ) -> None:
+        self.with_twist = with_twist
+        layout = elements.Layout(3 if plane_normal is None else 2, with_twist)
+        self._set_up(rod, layout, supports, mass_per_length, plane_normal)
+        domain = rod.mesh
+
+        stiff = {
+            k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))
+        }
+        gj = fem.Constant(domain, default_scalar_type(GJ)) if with_twist else None
+        section = materials.TransverselyIsotropic(stiff["EA"], stiff["EI"], gj)
+        self.section = section
+        self.load_specs = list(load_specs)
+        self.line = elements.centreline(
+            self.u, self.layout, self.xi, rod.arclength, self.basis, self.frame, self.offset
+        )
+        self.quadrature = quadrature
+        self.energy_parts = four_field.energy_parts(self.line, section, domain, quadrature)
+        self.energy = four_field.stored_energy(self.line, section, domain, quadrature)
+        v = ufl.TestFunction(self.space)
+        work = self._external_work(load_specs, v, quadrature.degree)
+        self.external_work = work
+        self.residual = ufl.derivative(self.energy, self.u, v) - work
+        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
+
+    def _set_up(
+        self,
+        rod: RodMesh,
+        layout: elements.Layout,
+        supports: list[Support],
+        mass_per_length: float | None,
+        plane_normal: np.ndarray | None,
+    ) -> None:
+        """Spaces, the unknown, the nodal frames and the supports (shared by the principles)."""
         self.rod = rod
         domain = rod.mesh
-        self.with_twist = with_twist
         self.plane_normal = None if plane_normal is None else np.asarray(plane_normal, float)
-        self.layout = elements.Layout(3 if plane_normal is None else 2, with_twist)
+        self.layout = layout
         self.space = elements.nodal_space(domain, self.layout)
         self.u = fem.Function(self.space, name="u")
         self.xi = elements.reference_coordinate(domain)
         self.mass_per_length = mass_per_length
         self.form_compiler_options: dict = {}
         self.jit_options: dict = {}
+        self.solver_defaults: dict = {}
 
         # r = o + Q rho; T = the completed frame except at clamps (see fenics_rods.elements).
         d0 = rod.curve.tangent(np.array([0.0]))[0]
@@ -93,30 +126,15 @@ class FourFieldStatics:
                 rod.end_vertices(_TAGS[support.end]),
                 rod.end_points[0 if support.end == "start" else 1],
                 rod.curve.tangent(np.array([s_end]))[0],
+                self._reference_axis(s_end) if layout.with_frame else None,
             )
             if built is not None:
                 self.supports[support.end] = built
         self.bcs: list[fem.DirichletBC] = [bc for s in self.supports.values() for bc in s.bcs]
         self._set_reference()
 
-        stiff = {
-            k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))
-        }
-        gj = fem.Constant(domain, default_scalar_type(GJ)) if with_twist else None
-        section = materials.TransverselyIsotropic(stiff["EA"], stiff["EI"], gj)
-        self.section = section
-        self.load_specs = list(load_specs)
-        self.line = elements.centreline(
-            self.u, self.layout, self.xi, rod.arclength, self.basis, self.frame, self.offset
-        )
-        self.quadrature = quadrature
-        self.energy_parts = four_field.energy_parts(self.line, section, domain, quadrature)
-        self.energy = four_field.stored_energy(self.line, section, domain, quadrature)
-        v = ufl.TestFunction(self.space)
-        work = self._external_work(load_specs, v, quadrature.degree)
-        self.external_work = work
-        self.residual = ufl.derivative(self.energy, self.u, v) - work
-        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
+    def _reference_axis(self, s: float) -> np.ndarray:
+        raise NotImplementedError  # the four-field model has no section axis
 
     # -- description -------------------------------------------------------------------
     @property

@@ -17,8 +17,10 @@ from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
+from fenics_rods.meshes.curves import Arc, Helix
 from fenics_rods.meshes.interval import Orientation, RodMesh
 from fenics_rods.model import FourFieldStatics
+from fenics_rods.model_mixed import MixedStatics
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
 from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
@@ -28,6 +30,8 @@ log = logging.getLogger(__name__)
 
 def model_report(scene: Scene) -> dict:
     """The model a scene asks for: principle, fields and DOF count (no DOLFINx objects)."""
+    if scene.principle == "mixed":
+        return _mixed_report(scene)
     with_twist = scene.torsion_active
     fields = ["r (cubic Hermite in arc length: nodal r and r' in P1)"]
     notes = []
@@ -50,6 +54,7 @@ def model_report(scene: Scene) -> dict:
     n_vertices = scene.rod.elements + 1
     return {
         "principle": "four-field",
+        "principle_reason": scene.principle_reason,
         "fields": fields,
         "dofs": n_vertices * bs,
         "planar": normal is not None,
@@ -60,11 +65,61 @@ def model_report(scene: Scene) -> dict:
     }
 
 
+def _mixed_report(scene: Scene) -> dict:
+    layout = elements.Layout(3, with_twist=False, with_frame=True)
+    return {
+        "principle": "mixed",
+        "principle_reason": scene.principle_reason,
+        "fields": [
+            "r (cubic Hermite in arc length: nodal r and r' in P1)",
+            "section axis carrier a (cubic Hermite: nodal a and a' in P1); e3 = d, e1 = a "
+            "projected normal to d, e2 = d x e1 (Kirchhoff's constraint and psi' = Omega.E3 "
+            "hold by construction: eta and mu are not fields)",
+            "4 multipliers per vertex of the gauge conditions of a",
+        ],
+        "dofs": (scene.rod.elements + 1) * layout.block_size,
+        "planar": False,
+        "elements": scene.rod.elements,
+        "axial_strain": scene.discretisation.axial,
+        "quadrature_degree": scene.discretisation.quadrature_degree,
+        "notes": [],
+    }
+
+
+def build_curve(scene: Scene):
+    """The stress-free centreline of a scene (with its section frame and natural curvature)."""
+    rod, shape = scene.rod, scene.rod.shape
+    origin = np.array(rod.origin)
+    if shape.kind == "arc":
+        return Arc(shape.radius, shape.angle, origin, np.array(rod.direction), shape.normal)
+    if shape.kind == "helix":
+        # rod.origin is the start point; curves.Helix takes the point on its axis
+        probe = Helix(shape.radius, shape.pitch, shape.turns, shape.handedness, shape.axis)
+        start = probe.basis[:, 0]
+        return Helix(
+            shape.radius,
+            shape.pitch,
+            shape.turns,
+            shape.handedness,
+            shape.axis,
+            origin - shape.radius * start,
+            start,
+        )
+    orientation = rod.stiffness.orientation
+    return StraightCentreline(
+        origin,
+        np.array(rod.direction),
+        rod.length,
+        None if orientation is None else np.array(orientation),
+        rod.pretwist,
+    )
+
+
 def build_mesh(scene: Scene, comm: MPI.Comm, orientation: Orientation = "forward") -> RodMesh:
-    """The interval mesh of a scene's straight reference rod."""
+    """The interval mesh of a scene's reference rod (cells of equal arc length, or graded)."""
     rod = scene.rod
-    curve = StraightCentreline(np.array(rod.origin), np.array(rod.direction), rod.length)
-    s = graded_parameters(rod.length, rod.elements, rod.grading)
+    curve = build_curve(scene)
+    s = graded_parameters(curve.length, rod.elements, rod.grading)
     return create_rod_mesh(comm, curve, s, orientation)
 
 
@@ -80,13 +135,31 @@ def build_model(
     mesh = mesh if mesh is not None else build_mesh(scene, comm, orientation)
     stiff = rod.stiffness
     quad = Quadrature(scene.discretisation.quadrature_degree, scene.discretisation.axial)
+    load_list = list(scene.loads if loads is None else loads)
+    if scene.principle == "mixed":
+        assert stiff.GJ is not None  # the scene checks
+        return MixedStatics(
+            mesh,
+            stiff.EA,
+            stiff.EI,
+            stiff.EI if stiff.EI2 is None else stiff.EI2,
+            stiff.GJ,
+            list(scene.bcs),
+            load_list,
+            quad,
+            mass_per_length=rod.rhoA,
+            # a straight curve carries the orientation itself; a shaped one is turned to it
+            axis=None
+            if stiff.orientation is None or rod.shape.kind == "straight"
+            else np.array(stiff.orientation),
+        )
     return FourFieldStatics(
         mesh,
         stiff.EA,
         stiff.EI,
         stiff.GJ,
         list(scene.bcs),
-        list(scene.loads if loads is None else loads),
+        load_list,
         scene.torsion_active,
         quad,
         mass_per_length=rod.rhoA,
@@ -287,7 +360,8 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         model.bcs,
         model.space,
         scene.analysis.modes,
-        options,
+        {"st_" + k: v for k, v in model.solver_defaults.items() if k.startswith("mat_mumps")}
+        | options,
     )
     placeholder = fem.Function(model.space)
     shares = mode_fractions(modal.modes, placeholder, model.motion_measures(placeholder, inertia))

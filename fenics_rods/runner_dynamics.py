@@ -165,7 +165,7 @@ def run_dynamic(
             model.bcs,
             an.rho_inf,
             an.dt,
-            scene.petsc_options,
+            model.solver_defaults | scene.petsc_options,
             prescribe=model.prescribe if model.shaken else None,
         )
     jit = time.perf_counter() - t0

@@ -33,22 +33,28 @@ def orthonormal_basis(a: np.ndarray, normal: np.ndarray | None = None) -> np.nda
     return np.column_stack([a, b, np.cross(a, b)])
 
 
-def rotate_towards(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
-    """The unit vector at fraction t of the great-circle arc from a to b."""
+def rotation_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues: the rotation by ``angle`` about the unit vector ``axis``."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def great_circle_rotation(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """The rotation by fraction t of the smallest rotation taking unit vector a to b."""
     axis = np.cross(a, b)
     sin, cos = np.linalg.norm(axis), float(np.dot(a, b))
     if sin < 1e-14:
         if cos > 0:
-            return a.copy()
+            return np.eye(3)
         axis = orthonormal_basis(a)[:, 1]  # antiparallel: turn about any normal
     else:
         axis = axis / sin
-    phi = t * np.arctan2(sin, cos)
-    return (
-        a * np.cos(phi)
-        + np.cross(axis, a) * np.sin(phi)
-        + axis * np.dot(axis, a) * (1 - np.cos(phi))
-    )
+    return rotation_matrix(axis, t * np.arctan2(sin, cos))
+
+
+def rotate_towards(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """The unit vector at fraction t of the great-circle arc from a to b."""
+    return great_circle_rotation(a, b, t) @ a
 
 
 @dataclass
@@ -57,7 +63,9 @@ class EndSupport:
 
     Position: rho = Q^T (p(lambda) - o), p linear from the reference end point to the target.
     Clamp: q[1:] = 0 with the nodal basis T turned along the great circle from the reference
-    tangent to the target direction; psi = lambda * twist.
+    tangent to the target direction; psi = lambda * twist. With a section frame (mixed
+    principle), the clamp also fixes the axis carrier a: the reference axis turned with the
+    tangent and then by lambda * twist about it.
     """
 
     type: str
@@ -72,6 +80,8 @@ class EndSupport:
     goal_twist: float
     amplitude: np.ndarray | None = None
     frequency: float = 0.0
+    axis: list[fem.Constant] | None = None
+    start_axis: np.ndarray | None = None
 
     def update(
         self,
@@ -86,8 +96,13 @@ class EndSupport:
         for c, value in zip(self.position, frame.T @ (p - offset), strict=True):
             c.value = value
         if self.type == "clamped":
-            d = rotate_towards(self.start_direction, self.goal_direction, lam)
+            turn = great_circle_rotation(self.start_direction, self.goal_direction, lam)
+            d = turn @ self.start_direction
             basis[self.blocks] = orthonormal_basis(d, normal)
+            if self.axis is not None:
+                a = rotation_matrix(d, lam * self.goal_twist) @ turn @ self.start_axis
+                for c, value in zip(self.axis, a, strict=True):
+                    c.value = value
         if self.twist is not None:
             self.twist.value = lam * self.goal_twist
 
@@ -119,11 +134,14 @@ def end_support(
     vertices: np.ndarray,
     reference_point: np.ndarray,
     reference_tangent: np.ndarray,
+    reference_axis: np.ndarray | None = None,
 ) -> EndSupport | None:
     """Dirichlet conditions of a clamped or pinned end (None for a free end).
 
     A pin fixes rho; a clamp also fixes q[1:] (the direction of r', not its length |r'| =
-    q[0]: the axial strain at a clamp is free) and, with a twist field, psi.
+    q[0]: the axial strain at a clamp is free) and, with a twist field, psi; with a section
+    frame (``reference_axis`` given), the axis carrier a and the multipliers of its two value
+    conditions, which a fixed a satisfies identically (their rows would be zero).
     """
     if support.type == "free":
         return None
@@ -134,7 +152,18 @@ def end_support(
         dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
         bcs.append(fem.dirichletbc(c, dofs, space.sub(i)))
         position.append(c)
-    twist = None
+    twist, axis = None, None
+    if support.type == "clamped" and layout.with_frame:
+        assert reference_axis is not None
+        axis = []
+        for k, i in enumerate(range(layout.a.start, layout.a.stop)):
+            c = fem.Constant(domain, default_scalar_type(reference_axis[k]))
+            dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
+            bcs.append(fem.dirichletbc(c, dofs, space.sub(i)))
+            axis.append(c)
+        for i in range(layout.lam.start, layout.lam.start + 2):
+            dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
+            bcs.append(fem.dirichletbc(default_scalar_type(0.0), dofs, space.sub(i)))
     if support.type == "clamped":
         for i in range(layout.q.start + 1, layout.q.stop):
             dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
@@ -158,4 +187,6 @@ def end_support(
         goal_twist=float(support.twist or 0.0),
         amplitude=None if support.motion is None else np.asarray(support.motion[0], dtype=float),
         frequency=0.0 if support.motion is None else float(support.motion[1]),
+        axis=axis,
+        start_axis=None if reference_axis is None else np.asarray(reference_axis, dtype=float),
     )

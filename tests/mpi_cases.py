@@ -55,6 +55,25 @@ CASES = {
 }
 
 
+# the mixed principle: an anisotropic strip under a dead 3D moment and a force, graded and
+# with alternating cell orientations
+CASES["mixed"] = (
+    cantilever(
+        24,
+        loads=[
+            {"type": "moment", "end": "end", "value": [1.0, 0.5, 2.0]},
+            {"type": "force", "end": "end", "value": [0.0, 0.3, 0.2]},
+        ],
+        rod={
+            "grading": 4.0,
+            "stiffness": {"EA": 1e4, "EI1": 1.0, "EI2": 2.5, "GJ": 0.7, "orientation": [0, 0, 1]},
+        },
+        analysis={"load_steps": 4},
+    ),
+    "alternate",
+)
+
+
 CASES["modes"] = (
     cantilever(
         48,

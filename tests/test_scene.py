@@ -413,10 +413,19 @@ def test_zero_moment_is_ignored() -> None:
 def test_moment_out_of_plane_rejected(
     loads: list[dict[str, Any]], bcs: list[dict[str, Any]] | None, key: str, fragment: str
 ) -> None:
-    data = edited((("load",), loads), (("rod", "inertia", "rhoA"), 1.0))
+    """Forced four-field: refused with the reason; under "auto" the mixed principle takes it."""
+    data = edited(
+        (("load",), loads),
+        (("rod", "inertia", "rhoA"), 1.0),
+        (("analysis", "principle"), "four-field"),
+    )
     if bcs is not None:
         data["bc"] = bcs
     raises(data, key, fragment, "four-field (r, psi)", 'type = "torque"')
+    data["analysis"]["principle"] = "auto"
+    scene = parse_scene(data)
+    assert scene.principle == "mixed"
+    assert fragment in scene.principle_reason
 
 
 # --------------------------------------------------------------------------- bad input
@@ -425,7 +434,7 @@ BAD = [
     # unknown keys at every level
     ("top", [(("rods",), {})], "rods", "allowed keys of the top level", "rod, bc, load"),
     ("rod", [(("rod", "lenght"), 1.0)], "rod.lenght", "allowed keys of [rod]", "length"),
-    ("stiffness", [(("rod", "stiffness", "EB"), 1.0)], "rod.stiffness.EB", "EA, EI, GJ"),
+    ("stiffness", [(("rod", "stiffness", "EB"), 1.0)], "rod.stiffness.EB", "EA, EI, EI1, EI2, GJ"),
     ("inertia", [(("rod", "inertia", "mass"), 1.0)], "rod.inertia.mass", "rhoA"),
     ("bc", [(("bc", 0, "postion"), [0, 0, 0])], "bc[0].postion", "end, type, position"),
     ("load", [(("load", 0, "val"), 1.0)], "load[0].val", "type, end, value"),
@@ -683,7 +692,7 @@ SECTION_BAD = [
         {"shape": "triangle"},
         {"E": 1.0, "nu": 0.3},
         "rod.section.shape",
-        '"circle", "annulus", "rectangle", "square"',
+        '"circle", "annulus", "rectangle", "ellipse", "square"',
     ),
     (
         "key for shape",
@@ -713,14 +722,6 @@ SECTION_BAD = [
         {"E": 1.0, "nu": 0.3},
         "rod.section.inner_radius",
         "smaller than outer_radius",
-    ),
-    (
-        "rectangle",
-        {"shape": "rectangle", "width": 0.1, "height": 0.2},
-        {"E": 1.0, "nu": 0.3},
-        "rod.section.height",
-        "two bending stiffnesses",
-        "mixed principle",
     ),
     (
         "E",
@@ -953,3 +954,25 @@ def test_prescribed_motion_keys():
     raises(edited((("bc",), [both]), dyn, rho), "bc[0].motion", "not both")
     bad = clamp | {"motion": {"amplitude": [0.0, 1.0, 0.0], "frequency": -1.0}}
     raises(edited((("bc",), [bad]), dyn, rho), "bc[0].motion.frequency", "positive")
+
+
+def test_rectangle_with_unequal_sides_has_two_bending_stiffnesses() -> None:
+    """width along e1, height along e2: EI1 = E w h^3/12, EI2 = E h w^3/12, Saint-Venant J;
+    the section is not transversely isotropic, so the mixed principle solves it."""
+    data = edited()
+    data["rod"].pop("stiffness")
+    data["rod"]["section"] = {
+        "shape": "rectangle",
+        "width": 0.1,
+        "height": 0.2,
+        "orientation": [0, 0, 1],
+    }
+    data["rod"]["material"] = {"E": 2.0, "G": 1.0}
+    scene = parse_scene(data)
+    st = scene.rod.stiffness
+    assert st.EI == pytest.approx(2.0 * 0.1 * 0.2**3 / 12, rel=1e-14)
+    assert st.EI2 == pytest.approx(2.0 * 0.2 * 0.1**3 / 12, rel=1e-14)
+    # J of a 1:2 rectangle: 0.2287 a^3 b (Timoshenko & Goodier's table: beta = 0.229)
+    assert st.GJ == pytest.approx(1.0 * 0.228682 * 0.1**3 * 0.2, rel=1e-5)
+    assert st.orientation == (0.0, 0.0, 1.0)
+    assert scene.principle == "mixed"

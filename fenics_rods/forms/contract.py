@@ -22,6 +22,9 @@ class StaticModel(Protocol):
     bcs: list[fem.DirichletBC]
     form_compiler_options: dict
     jit_options: dict
+    #: linear-algebra needs of the model's system, e.g. a pivoting LU for a saddle point;
+    #: they override the solver's defaults and are overridden by the user's options
+    solver_defaults: dict
 
     def set_load_factor(self, load_factor: float) -> None:
         """Scale the loads and move the prescribed ends to ``load_factor`` in [0, 1]."""

@@ -46,15 +46,29 @@ def energy_parts(
     parts = {"bending": materials.bending_energy(k2, section.EI) * jac * dx}
     if line.psi_s is not None:
         parts["torsion"] = materials.torsion_energy(line.psi_s, section.GJ) * jac * dx
-    axial = materials.axial_energy(eps, section.EA)
+    parts["axial"] = axial_energy_form(eps, section.EA, section.EI, line, domain, quadrature)
+    return parts
+
+
+def axial_energy_form(
+    eps: Expr,
+    EA: Expr | float,
+    EI: Expr | float,
+    line: Centreline,
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+) -> ufl.Form:
+    """int 1/2 EA eps^2 dS with the locking-free rule of :func:`stored_energy` (EI: the
+    smaller bending stiffness, which sets the retained fraction beta)."""
+    jac = line.jacobian
+    axial = materials.axial_energy(eps, EA)
+    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
     if quadrature.axial == "full":
-        parts["axial"] = axial * jac * dx
-        return parts
+        return axial * jac * dx
     dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
     h = line.cell_length
-    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
-    parts["axial"] = beta * axial * jac * dx + (1 - beta) * axial * jac * dx2
-    return parts
+    beta = ufl.min_value(1.0, quadrature.stabilisation * EI / (EA * h**2))
+    return beta * axial * jac * dx + (1 - beta) * axial * jac * dx2
 
 
 def stored_energy(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tomllib
 from collections.abc import Mapping
@@ -12,12 +13,12 @@ from fenics_rods.errors import SceneError
 from fenics_rods.scene.checks import (
     _check_inertia,
     _check_mass,
-    _check_planar,
     _check_planar_effect,
     _check_supports,
     _check_torsion,
     _rigid_motion_allowed,
 )
+from fenics_rods.scene.principle import choose_principle
 from fenics_rods.scene.schema import (
     BC,
     Analysis,
@@ -136,11 +137,18 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     every_load = loads + initial.loads
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
-    torsion = _check_torsion(rod, bcs, every_load, effects)
+    raw_analysis = data.get("analysis", {})
+    if analysis.type == "dynamic" and "integrator" not in raw_analysis:
+        # generalised-alpha is the mixed model's integrator: the default follows the principle
+        probe = dataclasses.replace(analysis, integrator="alpha")
+        if choose_principle(rod, bcs, every_load, effects, probe)[0] == "mixed":
+            analysis = probe
+    principle, principle_reason = choose_principle(rod, bcs, every_load, effects, analysis)
+    torsion = _check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
     _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
     _check_mass(rod, every_load)
-    _check_planar(rod, bcs, every_load)
-    _check_planar_effect(rod, bcs, every_load, effects)
+    if principle == "four-field":
+        _check_planar_effect(rod, bcs, every_load, effects)
     _check_inertia(rod, effects, analysis, torsion)
 
     return Scene(
@@ -154,4 +162,6 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         output=output,
         source=str(source),
         initial=initial,
+        principle=principle,
+        principle_reason=principle_reason,
     )

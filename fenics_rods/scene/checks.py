@@ -26,11 +26,11 @@ from fenics_rods.scene.values import (
     _show,
 )
 
-_PLANAR_MESSAGE = (
+PLANAR_MESSAGE = (
     "a dead end moment that is not normal to the plane holding the rod and its loads couples "
-    "twist and writhe; the four-field (r, psi) principle cannot represent it. It needs the "
-    "section rotation of the mixed (issue 4) or canonical principle, not available yet. "
-    'A tangent moment conjugate to the twist psi (the paper\'s eq-ti-v) is type = "torque".'
+    "twist and writhe; the four-field (r, psi) principle cannot represent it: it needs the "
+    'section rotation of the mixed principle (analysis.principle = "mixed" or "auto"). A '
+    'tangent moment conjugate to the twist psi (the paper\'s eq-ti-v) is type = "torque".'
 )
 
 
@@ -201,40 +201,40 @@ def _check_planar_effect(
         )
 
 
-def _check_planar(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> None:
-    """Admit dead end moments only in a planar scene normal to them."""
+def _planar_obstacle(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[str, str] | None:
+    """Why the scene's dead end moments are not the four-field kind, as (key, reason), or None.
+
+    The four-field principle represents a dead moment only in a planar scene normal to it.
+    """
     moments = [
         (k, load.value)
         for k, load in enumerate(loads)
         if load.type == "moment" and isinstance(load.value, tuple) and _norm(load.value) > 0.0
     ]
     if not moments:
-        return
+        return None
     k0, m0 = moments[0]
     normal = _scaled(m0, 1.0 / _norm(m0))
-
-    def reject(k: int, reason: str) -> None:
-        raise SceneError(f"load[{k}].value", f"{reason}; {_PLANAR_MESSAGE}")
-
+    key = f"load[{k0}].value"
     what = f"the moment load[{k0}].value = {_show(m0)}"
     if abs(_dot(rod.direction, normal)) > PLANAR_TOL:
-        reject(k0, f"{what} is not normal to the rod direction {_show(rod.direction)}")
+        return key, f"{what} is not normal to the rod direction {_show(rod.direction)}"
     for k, m in moments[1:]:
         if _norm(_cross(m, normal)) > PLANAR_TOL * _norm(m):
-            reject(k, f"the moment {_show(m)} is not parallel to {what}")
+            return f"load[{k}].value", f"the moment {_show(m)} is not parallel to {what}"
     for k, load in enumerate(loads):
         f = load.value
         if load.type in ("force", "distributed_force", "gravity") and isinstance(f, tuple):
             if abs(_dot(f, normal)) > PLANAR_TOL * max(_norm(f), 1.0):
-                reject(k0, f"load[{k}] ({load.type} {_show(f)}) has a component along {what}")
+                return key, f"load[{k}] ({load.type} {_show(f)}) has a component along {what}"
     for bc in bcs:
         if bc.position is not None:
             p = tuple(a - b for a, b in zip(bc.position, rod.origin, strict=True))
             if abs(_dot(p, normal)) > PLANAR_TOL * max(_norm(p), rod.length):
-                reject(
-                    k0,
+                return key, (
                     f"the {bc.end} bc position {_show(bc.position)} leaves the plane through "
-                    f"rod.origin normal to {what}",
+                    f"rod.origin normal to {what}"
                 )
         if bc.direction is not None and abs(_dot(bc.direction, normal)) > PLANAR_TOL:
-            reject(k0, f"the {bc.end} bc direction {_show(bc.direction)} is not normal to {what}")
+            return key, f"the {bc.end} bc direction {_show(bc.direction)} is not normal to {what}"
+    return None

@@ -14,12 +14,15 @@ POINT_LOADS = ("force", "moment", "torque")
 LOAD_TYPES = (*POINT_LOADS, "distributed_force", "distributed_torque", "gravity")
 VECTOR_LOADS = ("force", "moment", "distributed_force", "gravity")
 TORSION_LOADS = ("torque", "distributed_torque")
-SHAPES = ("circle", "annulus", "rectangle", "square")
+SHAPES = ("circle", "annulus", "rectangle", "ellipse", "square")
 AXIAL = ("reduced", "full")
 ANALYSES = ("static", "modal", "dynamic")
 INTEGRATORS = ("energy", "alpha")
 INITIAL_STATES = ("reference", "static")
 INERTIA = ("auto", "translational", "rotary", "rotary+spin")
+PRINCIPLES = ("auto", "four-field", "mixed")
+ROD_SHAPES = ("straight", "arc", "helix")
+HANDEDNESS = ("right", "left")
 QUADRATURE_DEGREES = (2, 30)
 #: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
 #: exact for the quadratic energy of a straight cell; UFL's own estimate (~134) costs 6x.
@@ -40,13 +43,49 @@ class Stiffness:
 
     Attributes:
         EA: axial stiffness.
-        EI: bending stiffness (the same about both principal axes).
+        EI: bending stiffness about the first principal axis e1 (EI1).
         GJ: torsional stiffness, or None if none was given.
+        EI2: bending stiffness about the second principal axis e2 = d x e1, or None (= EI).
+        orientation: the first principal axis at s = 0 (made normal to the tangent), or None
+            (the reference curve's own frame: for a straight rod along e_x, e1 = e_y).
     """
 
     EA: float
     EI: float
     GJ: float | None
+    EI2: float | None = None
+    orientation: Vec3 | None = None
+
+    @property
+    def isotropic(self) -> bool:
+        """Whether EI1 = EI2 (a transversely isotropic section)."""
+        return self.EI2 is None or self.EI2 == self.EI
+
+
+@dataclass(frozen=True, slots=True)
+class Shape:
+    """The stress-free shape of the rod (see :mod:`fenics_rods.meshes.curves`).
+
+    Attributes:
+        kind: "straight", "arc" (circular, from rod.origin along rod.direction, turning about
+            ``normal``) or "helix" (starting at rod.origin, about ``axis``).
+        radius: arc or helix radius.
+        angle: arc angle [rad] (given in degrees in the scene).
+        normal: arc plane normal.
+        pitch: helix rise per turn.
+        turns: helix turns.
+        handedness: "right" or "left".
+        axis: helix axis.
+    """
+
+    kind: str = "straight"
+    radius: float | None = None
+    angle: float | None = None
+    normal: Vec3 = (0.0, 0.0, 1.0)
+    pitch: float | None = None
+    turns: float | None = None
+    handedness: str = "right"
+    axis: Vec3 = (0.0, 0.0, 1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +103,8 @@ class Rod:
         radius: representative section radius for pictures, or None without a section.
         i_perp: rotary inertia per length of the section about a bending axis, rho I.
         i_par: spin inertia per length about the tangent, rho (I1 + I2).
+        pretwist: natural twist rate tau_0 of the straight reference [rad/length].
+        shape: the stress-free shape (straight unless given).
     """
 
     length: float
@@ -76,6 +117,8 @@ class Rod:
     radius: float | None
     i_perp: float | None = None
     i_par: float | None = None
+    pretwist: float = 0.0
+    shape: Shape = Shape()
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,11 +154,14 @@ class Load:
         end: "start" or "end" for point loads, None for distributed loads and gravity.
         value: 3-vector (force, moment, distributed_force, gravity acceleration) or a
             number (torque, distributed_torque).
+        follower: for a moment: whether it turns with the section (value in the section
+            frame (e1, e2, d) at the end) instead of keeping its direction in space.
     """
 
     type: str
     end: str | None
     value: Vec3 | float
+    follower: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -160,6 +206,7 @@ class Analysis:
     integrator: str = "energy"
     rho_inf: float = 0.8
     output_every: int = 1
+    principle: str = "auto"
 
 
 @dataclass(frozen=True, slots=True)
@@ -237,10 +284,15 @@ class Scene:
     output: Output
     source: str = "<dict>"
     initial: Initial = Initial()
+    principle: str = "four-field"
+    principle_reason: str = ""
 
     @property
     def torsion_active(self) -> bool:
-        """Whether the twist psi is a field of the problem (effects.torsion resolved)."""
+        """Whether the twist is a field of the problem (effects.torsion resolved; always
+        with the mixed principle, whose section rotation carries it)."""
+        if self.principle == "mixed":
+            return True
         if isinstance(self.effects.torsion, bool):
             return self.effects.torsion
         from fenics_rods.scene.checks import _torsion_demand  # checks import this module
@@ -255,7 +307,7 @@ class Scene:
         and moments lie in (moments: normal to) one plane that they determine; a dead moment
         always makes it planar, since the four-field principle represents it only there.
         """
-        if self.effects.planar is False:
+        if self.effects.planar is False or self.principle == "mixed":
             return None
         loads = self.loads + self.initial.loads
         has_moment = any(ld.type == "moment" for ld in loads)

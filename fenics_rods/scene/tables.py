@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 
+from fenics_rods import sections
 from fenics_rods.errors import SceneError
 from fenics_rods.scene.schema import (
     ANALYSES,
@@ -13,14 +14,16 @@ from fenics_rods.scene.schema import (
     BC_TYPES,
     DEFAULT_QUADRATURE_DEGREE,
     ENDS,
+    HANDEDNESS,
     INERTIA,
     INITIAL_STATES,
     INTEGRATORS,
     LOAD_TYPES,
     POINT_LOADS,
+    PRINCIPLES,
     QUADRATURE_DEGREES,
+    ROD_SHAPES,
     SHAPES,
-    SQUARE_TORSION,
     VECTOR_LOADS,
     Analysis,
     Discretisation,
@@ -29,6 +32,7 @@ from fenics_rods.scene.schema import (
     Load,
     Output,
     Rod,
+    Shape,
     Stiffness,
 )
 from fenics_rods.scene.values import (
@@ -42,6 +46,7 @@ from fenics_rods.scene.values import (
     _choice,
     _direction,
     _integer,
+    _norm,
     _pos,
     _real,
     _required,
@@ -72,12 +77,28 @@ _ROD_KEYS = (
     "section",
     "material",
     "inertia",
+    "pretwist",
+    "shape",
+    "radius",
+    "angle",
+    "normal",
+    "pitch",
+    "turns",
+    "handedness",
+    "axis",
 )
-_STIFFNESS_KEYS = ("EA", "EI", "GJ")
+#: [rod] keys of each shape (besides the common ones)
+_SHAPE_KEYS = {
+    "straight": ("length", "direction"),
+    "arc": ("radius", "angle", "normal", "direction"),
+    "helix": ("radius", "pitch", "turns", "handedness", "axis"),
+}
+_STIFFNESS_KEYS = ("EA", "EI", "EI1", "EI2", "GJ", "orientation")
 _SECTION_KEYS = {
     "circle": ("shape", "radius"),
     "annulus": ("shape", "outer_radius", "inner_radius"),
     "rectangle": ("shape", "width", "height"),
+    "ellipse": ("shape", "semi_axis_1", "semi_axis_2"),
     "square": ("shape", "side"),
 }
 _MATERIAL_KEYS = ("E", "nu", "G", "density")
@@ -91,7 +112,7 @@ _BC_TARGETS = {
     "twist": (("clamped",), "has a prescribed twist"),
     "motion": (("clamped", "pinned"), "can be shaken"),
 }
-_LOAD_KEYS = ("type", "end", "value")
+_LOAD_KEYS = ("type", "end", "value", "follower")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _ANALYSIS_KEYS = (
@@ -104,6 +125,7 @@ _ANALYSIS_KEYS = (
     "integrator",
     "rho_inf",
     "output_every",
+    "principle",
 )
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png")
@@ -116,7 +138,13 @@ _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 def _parse_rod(value: object) -> Rod:
     rod = _table(value, "rod")
     _check_keys(rod, "rod", _ROD_KEYS)
-    length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
+    shape = _parse_shape(rod)
+    if shape.kind == "straight":
+        length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
+    elif shape.kind == "arc":
+        length = shape.radius * shape.angle
+    else:
+        length = shape.turns * 2 * math.pi * math.hypot(shape.radius, shape.pitch / (2 * math.pi))
     elements = _integer(
         _required(rod, "elements", "rod", "an integer >= 1"),
         "rod.elements",
@@ -126,6 +154,7 @@ def _parse_rod(value: object) -> Rod:
     origin = _vector(rod.get("origin", (0.0, 0.0, 0.0)), "rod.origin")
     direction = _direction(rod.get("direction", (1.0, 0.0, 0.0)), "rod.direction")
     grading = _real(rod.get("grading", 1.0), "rod.grading", _POSITIVE, _pos)
+    pretwist = _real(rod.get("pretwist", 0.0), "rod.pretwist")
 
     has_stiffness = "stiffness" in rod
     has_section = "section" in rod
@@ -166,19 +195,26 @@ def _parse_rod(value: object) -> Rod:
             )
         stiffness = _parse_stiffness(rod["stiffness"])
     else:
-        area, inertia_moment, torsion_constant, radius = _parse_section(rod["section"])
+        props, orientation = _parse_section(rod["section"])
+        radius = props.picture_radius
         if "material" not in rod:
             raise SceneError(
                 "rod.material", "required with rod.section: a table with E, nu or G, density"
             )
         young, shear, density = _parse_material(rod["material"])
+        st = sections.stiffness(props, young, shear)
         stiffness = Stiffness(
-            EA=young * area, EI=young * inertia_moment, GJ=shear * torsion_constant
+            EA=st.EA,
+            EI=st.EI1,
+            GJ=st.GJ,
+            EI2=None if st.EI2 == st.EI1 else st.EI2,
+            orientation=orientation,
         )
         if density is not None:
-            rho_a = density * area if rho_a is None else rho_a
-            i_perp = density * inertia_moment if i_perp is None else i_perp
-            i_par = 2.0 * density * inertia_moment if i_par is None else i_par
+            rho_a = density * props.A if rho_a is None else rho_a
+            # the kinetic energies take one rotary inertia for both bending axes: the mean
+            i_perp = 0.5 * density * props.Ip if i_perp is None else i_perp
+            i_par = density * props.Ip if i_par is None else i_par
 
     return Rod(
         length=length,
@@ -191,41 +227,102 @@ def _parse_rod(value: object) -> Rod:
         radius=radius,
         i_perp=i_perp,
         i_par=i_par,
+        pretwist=pretwist,
+        shape=shape,
     )
+
+
+def _parse_shape(rod: dict) -> Shape:
+    """[rod] shape and its parameters; keys of other shapes are refused."""
+    kind = _choice(rod.get("shape", "straight"), "rod.shape", ROD_SHAPES)
+    for name in {k for keys in _SHAPE_KEYS.values() for k in keys}:
+        if name in rod and name not in _SHAPE_KEYS[kind]:
+            allowed = ", ".join(_SHAPE_KEYS[kind])
+            raise SceneError(
+                f"rod.{name}",
+                f'is not used with rod.shape = "{kind}" (its keys: {allowed})',
+            )
+    if kind == "straight":
+        return Shape()
+    radius = _real(_required(rod, "radius", "rod", _POSITIVE), "rod.radius", _POSITIVE, _pos)
+    if kind == "arc":
+        degrees = _real(
+            _required(rod, "angle", "rod", "an angle in degrees in (0, 360]"),
+            "rod.angle",
+            "an angle in degrees in (0, 360]",
+            lambda x: 0 < x <= 360,
+        )
+        normal = _direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
+        return Shape(kind=kind, radius=radius, angle=math.radians(degrees), normal=normal)
+    pitch = _real(
+        _required(rod, "pitch", "rod", "a number >= 0"),
+        "rod.pitch",
+        "a number >= 0",
+        lambda x: x >= 0,
+    )
+    turns = _real(_required(rod, "turns", "rod", _POSITIVE), "rod.turns", _POSITIVE, _pos)
+    hand = _choice(rod.get("handedness", "right"), "rod.handedness", HANDEDNESS)
+    axis = _direction(rod.get("axis", (0.0, 0.0, 1.0)), "rod.axis")
+    return Shape(kind=kind, radius=radius, pitch=pitch, turns=turns, handedness=hand, axis=axis)
 
 
 def _parse_stiffness(value: object) -> Stiffness:
     table = _table(value, "rod.stiffness")
     _check_keys(table, "rod.stiffness", _STIFFNESS_KEYS)
-    ea = _real(
-        _required(table, "EA", "rod.stiffness", _POSITIVE), "rod.stiffness.EA", _POSITIVE, _pos
-    )
-    ei = _real(
-        _required(table, "EI", "rod.stiffness", _POSITIVE), "rod.stiffness.EI", _POSITIVE, _pos
-    )
-    gj = None
-    if "GJ" in table:
-        gj = _real(table["GJ"], "rod.stiffness.GJ", _POSITIVE, _pos)
-    return Stiffness(EA=ea, EI=ei, GJ=gj)
+
+    def positive(name: str) -> float:
+        return _real(table[name], f"rod.stiffness.{name}", _POSITIVE, _pos)
+
+    _required(table, "EA", "rod.stiffness", _POSITIVE)
+    ea = positive("EA")
+    if "EI" in table and ("EI1" in table or "EI2" in table):
+        raise SceneError(
+            "rod.stiffness.EI",
+            "give either EI (the same about both axes) or EI1 and EI2, not both",
+        )
+    if "EI" in table:
+        ei, ei2 = positive("EI"), None
+    elif "EI1" in table and "EI2" in table:
+        ei, ei2 = positive("EI1"), positive("EI2")
+    else:
+        missing = "EI2" if "EI1" in table else "EI1" if "EI2" in table else "EI"
+        raise SceneError(
+            f"rod.stiffness.{missing}",
+            f"required: must be {_POSITIVE} (EI for a section bending alike about both axes, "
+            "or EI1 and EI2 about the principal axes e1 and e2 = d x e1)",
+        )
+    gj = positive("GJ") if "GJ" in table else None
+    orientation = None
+    if "orientation" in table:
+        orientation = _vector(table["orientation"], "rod.stiffness.orientation")
+        if _norm(orientation) == 0:
+            raise SceneError("rod.stiffness.orientation", "must be a nonzero vector")
+    return Stiffness(EA=ea, EI=ei, GJ=gj, EI2=ei2, orientation=orientation)
 
 
-def _parse_section(value: object) -> tuple[float, float, float, float]:
-    """Return area A, second moment I, torsion constant J and a picture radius."""
+def _parse_section(value: object) -> tuple[sections.SectionProperties, Vec3 | None]:
+    """The section's geometry (fenics_rods.sections) and its orientation vector, if given."""
     key = "rod.section"
     table = _table(value, key)
     shapes = ", ".join(f'"{s}"' for s in SHAPES)
     if "shape" not in table:
         raise SceneError(f"{key}.shape", f"required: one of {shapes}")
     shape = _choice(table["shape"], f"{key}.shape", SHAPES)
-    _check_keys(table, key, _SECTION_KEYS[shape], f'[{key}] with shape = "{shape}"')
+    _check_keys(
+        table, key, (*_SECTION_KEYS[shape], "orientation"), f'[{key}] with shape = "{shape}"'
+    )
 
     def length(name: str) -> float:
         raw = _required(table, name, key, _POSITIVE)
         return _real(raw, f"{key}.{name}", _POSITIVE, _pos)
 
+    orientation = None
+    if "orientation" in table:
+        orientation = _vector(table["orientation"], f"{key}.orientation")
+        if _norm(orientation) == 0:
+            raise SceneError(f"{key}.orientation", "must be a nonzero vector")
     if shape == "circle":
-        r = length("radius")
-        return math.pi * r**2, math.pi * r**4 / 4.0, math.pi * r**4 / 2.0, r
+        return sections.circle(length("radius")), orientation
     if shape == "annulus":
         ro = length("outer_radius")
         ri = length("inner_radius")
@@ -235,22 +332,13 @@ def _parse_section(value: object) -> tuple[float, float, float, float]:
                 f"must be a positive number smaller than outer_radius = {_show(ro)}, "
                 f"got {_show(table['inner_radius'])}",
             )
-        second = math.pi * (ro**4 - ri**4) / 4.0
-        return math.pi * (ro**2 - ri**2), second, 2.0 * second, ro
-    if shape == "rectangle":
-        width = length("width")
-        height = length("height")
-        if height != width:
-            raise SceneError(
-                f"{key}.height",
-                f"must equal width = {_show(width)} for now, got {_show(table['height'])}: a "
-                "rectangle with unequal sides has two bending stiffnesses and needs the mixed "
-                "principle, not available yet",
-            )
-        side = width
-    else:
-        side = length("side")
-    return side**2, side**4 / 12.0, SQUARE_TORSION * side**4, side / 2.0
+        return sections.annulus(ro, ri), orientation
+    if shape == "rectangle":  # width along the section axis e1, height along e2
+        return sections.rectangle(length("width"), length("height")), orientation
+    if shape == "ellipse":
+        return sections.ellipse(length("semi_axis_1"), length("semi_axis_2")), orientation
+    side = length("side")
+    return sections.rectangle(side, side), orientation
 
 
 def _parse_material(value: object) -> tuple[float, float, float | None]:
@@ -381,7 +469,12 @@ def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
             load_value = _vector(_required(table, "value", key, _VECTOR), f"{key}.value")
         else:
             load_value = _real(_required(table, "value", key, "a finite number"), f"{key}.value")
-        loads.append(Load(type=kind, end=end, value=load_value))
+        follower = table.get("follower", False)
+        if not isinstance(follower, bool):
+            raise SceneError(f"{key}.follower", f"must be true or false, got {_show(follower)}")
+        if "follower" in table and kind != "moment":
+            raise SceneError(f"{key}.follower", f"is used only with a moment, not a {kind}")
+        loads.append(Load(type=kind, end=end, value=load_value, follower=follower))
     return tuple(loads)
 
 
@@ -453,7 +546,15 @@ def _parse_analysis(value: object) -> Analysis:
         for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
             if name in table:
                 raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
-    return Analysis(type=kind, load_steps=steps, max_step_cuts=cuts, modes=modes, **dynamic)
+    principle = _choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
+    return Analysis(
+        type=kind,
+        load_steps=steps,
+        max_step_cuts=cuts,
+        modes=modes,
+        principle=principle,
+        **dynamic,
+    )
 
 
 def _parse_discretisation(value: object) -> Discretisation:

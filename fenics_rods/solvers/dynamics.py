@@ -1,5 +1,7 @@
-"""Time integration: an energy-conserving discrete-gradient step (SNES) and generalised-alpha
-for second-order systems (PETSc TSALPHA2). Both see forms and functions, never a principle.
+"""Time integration on PETSc TS: an energy-conserving discrete-gradient step (a TS of type
+python whose step solves the step equations with SNES: petsc4py 3.25 does not expose the
+formulation setter of TSDISCGRAD) and generalised-alpha for second-order systems (TSALPHA2).
+Both see forms and functions, never a principle.
 
 Measured on a stiff rod released from a 3D static deflection (../shared/FENICSX-NOTES.md): at
 dt = T1/20 the implicit midpoint rule, the trapezoidal rule and generalised-alpha with
@@ -74,22 +76,27 @@ class EnergyIntegrator:
     ) -> None:
         self.u, self.start, self.velocity, self.dt = u, start, velocity, dt
         self.prescribe = prescribe
-        self.t = 0.0
         self.bcs = bcs
         # The residual's round-off floor stops the iteration through the step test, as in
         # statics; the energy error per step is then of the order floor x step, ~1e-12 here.
-        # Backtracking: from the predictor the stiff axial response makes full Newton steps
-        # overshoot (measured on a released cantilever: 8.4 iterations per step with "bt",
-        # 11 with "basic" and retries).
         # No relative residual test: the initial residual is the predictor's (large axial)
         # error, and 1e-10 of it left 1e-8 absolute, a measured energy drift of 1e-8 per 1000
         # steps. Newton runs to the round-off floor (FloorAwareTest) or a tiny step.
+        # Globalisation: full Newton steps first (from a good predictor they converge in a few
+        # iterations, like the statics), backtracking only as a second attempt (alone it took
+        # 20-60 damped iterations per step at 1024 elements: it shortens good steps too).
         options = default_options(u.function_space.mesh.comm.size) | {
             "snes_rtol": 1e-15,
             "snes_stol": 1e-12,
-            "snes_linesearch_type": "bt",
+            "snes_max_it": 25,
         }
         options |= petsc_options or {}
+        self.line_searches = (
+            [options.pop("snes_linesearch_type")]
+            if "snes_linesearch_type" in (petsc_options or {})
+            else ["basic", "bt"]
+        )
+        options["snes_linesearch_type"] = self.line_searches[0]
         self.problem = NonlinearProblem(
             residual,
             u,
@@ -101,9 +108,43 @@ class EnergyIntegrator:
         self.snes = self.problem.solver
         self.snes.setConvergenceTest(FloorAwareTest())
         self.max_cuts = max_cuts
+        # midpoint states (time, values) of the last two steps, for the predictor
+        self._mids: list[tuple[float, np.ndarray]] = []
+        # PETSc TS keeps the time, the step size and the step count (and takes -ts_ options
+        # under the same prefix); its step is this class's discrete-gradient step.
+        self.ts = PETSc.TS().create(u.function_space.mesh.comm)
+        self.ts.setOptionsPrefix(PREFIX_ENERGY)
+        self.ts.setType(PETSc.TS.Type.PYTHON)
+        self.ts.setPythonContext(_DiscreteGradientTS(self))
+        self.ts.setSolution(u.x.petsc_vec)
+        self.ts.setTime(0.0)
+        self.ts.setMaxTime(1e300)
+        self.ts.setMaxSteps(2**31 - 1)
+        self.ts.setUp()
+        self._outcome: StepOutcome | Exception | None = None
+
+    @property
+    def t(self) -> float:
+        return self.ts.getTime()
+
+    def _predictor(self, dt: float) -> np.ndarray:
+        """The second start: the midpoint state extrapolated from the last two midpoints.
+
+        The first start is u_0 itself. Measured on a released cantilever at dt = T1/20: from
+        u_0 Newton took 6.1 ms per step at 64 elements and 43 ms at 512; from the extrapolated
+        midpoints 8.9 and 91 ms; from u_0 + dt/2 v_0 it failed at 1024 elements (initial
+        residuals ~1e2: the velocity 4 (u_m - u_0)/dt - v_0 carries the undamped (-1)^n
+        oscillation of the modes far stiffer than 1/dt^2). The first step has no history:
+        u_0 + dt/2 v_0.
+        """
+        t_mid = self.t + 0.5 * dt
+        if len(self._mids) < 2:
+            return self.u.x.array + 0.5 * dt * self.velocity.x.array
+        (t_a, a), (t_b, b) = self._mids
+        return b + (t_mid - t_b) / (t_b - t_a) * (b - a)
 
     def _substep(self, dt: float) -> tuple[bool, int]:
-        """One step; Newton starts from u_m = u_0 + dt/2 v_0, then (if that fails) from u_0."""
+        """One step: Newton from u_0, then from the predictor; full steps, then backtracking."""
         u0 = self.u.x.array.copy()
         w0 = self.velocity.x.array.copy()
         self.start.x.array[:] = u0
@@ -111,13 +152,18 @@ class EnergyIntegrator:
         if self.prescribe is not None:  # the midpoint unknowns take the mean of g(t0), g(t1)
             self.prescribe(self.t, self.t + dt)
         its = 0
-        guesses = [u0 + 0.5 * dt * w0, u0]
-        for guess in guesses:
-            self.u.x.array[:] = guess
-            self.u.x.scatter_forward()
-            self.problem.solve()
-            its += self.snes.getIterationNumber()
-            ok = self.snes.getConvergedReason() > 0 and np.all(np.isfinite(self.u.x.array))
+        predicted = self._predictor(dt)
+        ok = False
+        for line_search in self.line_searches:
+            self.snes.getLineSearch().setType(line_search)
+            for guess in (u0, predicted):
+                self.u.x.array[:] = guess
+                self.u.x.scatter_forward()
+                self.problem.solve()
+                its += self.snes.getIterationNumber()
+                ok = self.snes.getConvergedReason() > 0 and np.all(np.isfinite(self.u.x.array))
+                if ok:
+                    break
             if ok:
                 break
         if not ok:
@@ -125,28 +171,55 @@ class EnergyIntegrator:
             self.u.x.scatter_forward()
             return False, its
         mid = self.u.x.array.copy()
+        self._mids = [*self._mids[-1:], (self.t + 0.5 * dt, mid)]
         self.u.x.array[:] = 2 * mid - u0
         self.velocity.x.array[:] = 4 * (mid - u0) / dt - w0
-        self.t += dt
+        self.ts.setTime(self.t + dt)
         self.u.x.scatter_forward()
         self.velocity.x.scatter_forward()
         return True, its
 
-    def step(self, dt: float, depth: int = 0) -> StepOutcome:
+    def step(self, dt: float) -> StepOutcome:
+        """Advance by one TS step of size dt (made of halved sub-steps where Newton fails)."""
+        self.ts.setTimeStep(dt)
+        self.ts.step()
+        outcome, self._outcome = self._outcome, None
+        if isinstance(outcome, Exception):
+            raise outcome
+        assert outcome is not None
+        return outcome
+
+    def _cut_step(self, dt: float, depth: int = 0) -> StepOutcome:
         """Advance by dt; a failed step is redone as two halves (at most max_cuts deep)."""
         ok, its = self._substep(dt)
         if ok:
             return StepOutcome(dt, its, 0)
         if depth >= self.max_cuts:
             raise RuntimeError(f"time step {dt:.3g} did not converge after {depth} cuts")
-        first = self.step(0.5 * dt, depth + 1)
-        second = self.step(0.5 * dt, depth + 1)
+        first = self._cut_step(0.5 * dt, depth + 1)
+        second = self._cut_step(0.5 * dt, depth + 1)
         return StepOutcome(
             dt, its + first.iterations + second.iterations, 1 + first.rejected + second.rejected
         )
 
     def destroy(self) -> None:
+        self.ts.destroy()
         self.snes.destroy()
+
+
+class _DiscreteGradientTS:
+    """The python context of the energy scheme's TS: one call of step() is one time step."""
+
+    def __init__(self, integrator: EnergyIntegrator) -> None:
+        self.integrator = integrator
+
+    def step(self, ts: PETSc.TS) -> None:
+        # errors are handed back to EnergyIntegrator.step (an exception raised here would
+        # reach the caller as a bare PETSc error code)
+        try:
+            self.integrator._outcome = self.integrator._cut_step(ts.getTimeStep())
+        except RuntimeError as err:
+            self.integrator._outcome = err
 
 
 class AlphaIntegrator:

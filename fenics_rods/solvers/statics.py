@@ -89,6 +89,7 @@ class StaticSolver:
         self.model = model
         comm = model.u.function_space.mesh.comm
         options = default_options(comm.size)
+        options.update(getattr(model, "solver_defaults", {}))
         options.update(petsc_options or {})
         self.options = options
         t0 = time.perf_counter()

@@ -1,0 +1,274 @@
+"""The discretised joint (mixed) model of general rods: section frame, gauge multipliers, loads.
+
+The DOLFINx side of :mod:`fenics_rods.forms.mixed`. It shares the centreline, the supports,
+load stepping and the results of :class:`~fenics_rods.model.FourFieldStatics` (and its modal
+and generalised-alpha forms, which see only the residual and the kinetic energy) and replaces
+the twist field psi by the section-axis carrier a with its nodal gauge multipliers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import default_scalar_type, fem, la
+from mpi4py import MPI
+
+from fenics_rods import elements
+from fenics_rods.forms import four_field, loads, mixed
+from fenics_rods.meshes.interval import RodMesh
+from fenics_rods.model import _TAGS, FourFieldStatics, LoadSpec
+from fenics_rods.supports import Support
+
+#: Point loads the mixed model applies through the section rotation instead of psi.
+_ROTATIONAL = ("moment", "torque")
+
+
+class MixedStatics(FourFieldStatics):
+    """Static equilibrium of a general rod by the joint principle (eq-mix-v, eq-mixed-action).
+
+    Args:
+        rod: mesh, reference centreline and arc length.
+        EA, EI1, EI2, GJ: stiffnesses (EI1 about the first section axis e1).
+        supports: the two end conditions (a clamp fixes the section rotation).
+        load_specs: loads, scaled by the load factor; a "moment" may carry ``follower``.
+        quadrature: integration rules and the axial treatment.
+        mass_per_length: rho A, for gravity loads.
+        axis: the first section axis at S = 0 (made normal to the tangent): the reference
+            curve's frame is turned about the tangent to it; None keeps the curve's frame.
+
+    The stress-free shape is the reference curve (``rod.curve``: position, tangent, and its
+    section frame and natural curvature, see :mod:`fenics_rods.meshes.curves`).
+    """
+
+    principle = "mixed"
+
+    def __init__(
+        self,
+        rod: RodMesh,
+        EA: float,
+        EI1: float,
+        EI2: float,
+        GJ: float,
+        supports: list[Support],
+        load_specs: list[LoadSpec],
+        quadrature: four_field.Quadrature,
+        mass_per_length: float | None = None,
+        axis: np.ndarray | None = None,
+    ) -> None:
+        self.with_twist = False
+        self.turn = 0.0  # angle about the tangent from the curve's e1 to the section's e1
+        if axis is not None:
+            frame0 = rod.curve.frame(np.array([0.0]))[0]
+            e1, e2 = frame0[:, 0], frame0[:, 1]
+            if np.hypot(np.dot(axis, e1), np.dot(axis, e2)) < 1e-12 * np.linalg.norm(axis):
+                raise ValueError("the section axis must not be parallel to the tangent")
+            self.turn = float(np.arctan2(np.dot(axis, e2), np.dot(axis, e1)))
+        curvature = rod.curve.curvature(np.asarray(rod.arclength.x.array))
+        self.shaped = bool(np.abs(curvature).max() > 0.0)  # curved or pre-twisted
+        layout = elements.Layout(3, with_twist=False, with_frame=True)
+        self._set_up(rod, layout, supports, mass_per_length, None)
+        domain = rod.mesh
+        # the gauge multipliers make a saddle point: PETSc's own LU (no pivoting) meets zero
+        # pivots there (measured), MUMPS pivots; its delayed pivots overran MUMPS's default
+        # workspace on the straight reference (INFOG(1) = -9, measured): 200 % more
+        self.solver_defaults = {"pc_factor_mat_solver_type": "mumps", "mat_mumps_icntl_14": 200}
+        # The Jacobian of the frame-based energy is ~3.4 MB of C: gcc -O2 takes ~70 s on it
+        # (-O1 63 s), -O0 8 s for assembly ~3x slower (measured, 2-core Xeon). Compiling is
+        # paid per form and machine, so fast compilation is the default.
+        self.jit_options = {"cffi_extra_compile_args": ["-O0", "-g0"]}
+
+        def const(value: float) -> fem.Constant:
+            return fem.Constant(domain, default_scalar_type(value))
+
+        self.section = mixed.Section(const(EA), const(EI1), const(EI2), const(GJ))
+        self.load_specs = list(load_specs)
+        self.quadrature = quadrature
+        self.line = self.line_of(self.u)
+        self.carrier = elements.frame_carrier(self.u, layout, self.xi, rod.arclength)
+        self.strain = mixed.strains(self.line, self.carrier)
+        # the strains of the discretised stress-free shape (exactly an equilibrium)
+        self.reference_state = fem.Function(self.space, name="reference")
+        self.reference_state.x.array[:] = self.u.x.array
+        self.ref_strain = None
+        if self.shaped:
+            ref_line = self.line_of(self.reference_state)
+            ref_carrier = elements.frame_carrier(
+                self.reference_state, layout, self.xi, rod.arclength
+            )
+            self.ref_strain = mixed.strains(ref_line, ref_carrier)
+
+        dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+        jac = self.line.jacobian
+        eps = self.strain.eps - (self.ref_strain.eps if self.ref_strain is not None else 0)
+        bending = mixed.bending_torsion_energy(self.strain, self.ref_strain, self.section)
+        stiffest = ufl.min_value(self.section.EI1, self.section.EI2)
+        self.energy_parts = {
+            "bending+torsion": bending * jac * dx,
+            "axial": four_field.axial_energy_form(
+                eps, self.section.EA, stiffest, self.line, domain, quadrature
+            ),
+        }
+        self.energy = self.energy_parts["bending+torsion"] + self.energy_parts["axial"]
+
+        # gauge conditions at the vertices (vertex quadrature), scaled like the torsional
+        # stiffness of a cell so that the saddle-point blocks are of one magnitude
+        dxv = ufl.Measure(
+            "dx", domain=domain, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1}
+        )
+        lam = ufl.as_vector([self.u[i] for i in range(layout.lam.start, layout.lam.stop)])
+        scale = self.section.GJ / self.line.cell_length**2
+        self.gauge = mixed.gauge_conditions(self.line, self.carrier)
+        constraint = scale * ufl.dot(lam, self.gauge) * self.line.cell_length * dxv
+
+        v = ufl.TestFunction(self.space)
+        work = self._external_work(load_specs, v, quadrature.degree)
+        self.external_work = work
+        self.residual = ufl.derivative(self.energy + constraint, self.u, v) - work
+        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
+
+    # -- reference ------------------------------------------------------------------------
+    def _reference_frames(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """e1(S) and e1'(S) of the stress-free shape: the curve's frame turned by ``turn``.
+
+        With Omega = K1 e1 + K2 e2 + K3 e3 (the curve's natural curvature), e_i' = Omega x e_i:
+        e1' = K3 e2 - K2 e3, e2' = K1 e3 - K3 e1.
+        """
+        frame = self.rod.curve.frame(s)
+        k = self.rod.curve.curvature(s)
+        e1, e2, e3 = frame[:, :, 0], frame[:, :, 1], frame[:, :, 2]
+        d1 = k[:, 2:3] * e2 - k[:, 1:2] * e3
+        d2 = k[:, 0:1] * e3 - k[:, 2:3] * e1
+        c, sn = np.cos(self.turn), np.sin(self.turn)
+        return c * e1 + sn * e2, c * d1 + sn * d2
+
+    def _reference_axis(self, s: float) -> np.ndarray:
+        return self._reference_frames(np.array([s]))[0][0]
+
+    def _set_reference(self) -> None:
+        """r, r' as in the four-field model; a = e1, a' = e1' (the gauge), lam = 0.
+
+        The discrete gauge condition (a.r')' = 0 uses the vertex mean of the interpolant's r'',
+        which differs from the curve's at O(h^2): a' is corrected along r' to satisfy it
+        exactly, so that the stress-free shape is an equilibrium of the discrete problem.
+        """
+        super()._set_reference()
+        s = self.rod.arclength.x.array
+        e1, de1 = self._reference_frames(s)
+        values = self.u.x.array.reshape(-1, self.layout.block_size)
+        values[:, self.layout.a] = e1
+        values[:, self.layout.a_s] = de1
+        values[:, self.layout.lam] = 0.0
+        self.u.x.scatter_forward()
+        if not np.any(de1):
+            return
+        domain = self.rod.mesh
+        dxv = ufl.Measure(
+            "dx", domain=domain, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1}
+        )
+        line = self.line_of(self.u)
+        w = ufl.TestFunction(self.rod.arclength.function_space)
+        a = ufl.as_vector([self.u[i] for i in range(self.layout.a.start, self.layout.a.stop)])
+        h = line.cell_length
+        sums = []
+        for integrand in (ufl.dot(a, line.r_ss), 1.0):
+            vec = fem.assemble_vector(fem.form(integrand * w * h * dxv))
+            vec.scatter_reverse(la.InsertMode.add)
+            vec.scatter_forward()
+            sums.append(vec.array)
+        mean_a_rss = sums[0] / sums[1]
+        slope = np.einsum(
+            "nij,nj->ni", self.basis.x.array.reshape(-1, 3, 3), values[:, self.layout.q]
+        )
+        gap = np.einsum("ni,ni->n", values[:, self.layout.a_s], slope) + mean_a_rss
+        values[:, self.layout.a_s] -= (gap / np.einsum("ni,ni->n", slope, slope))[:, None] * slope
+        self.u.x.scatter_forward()
+
+    # -- loads ------------------------------------------------------------------------------
+    def _external_work(
+        self,
+        load_specs: list[LoadSpec],
+        v: ufl.Argument,
+        degree: int,
+        line: elements.Centreline | None = None,
+    ) -> ufl.Form:
+        """Forces as in the four-field model; moments through the section's virtual rotation.
+
+        "moment": M . delta theta at the end (dead, or follower with ``follower``);
+        "torque": the psi-conjugate moment T delta psi(end), psi(end) - psi(other end) =
+        +-int tau dS (psi is eliminated, eq-mix-el-cons), exact when the other end fixes the
+        twist.
+        """
+        forces = [spec for spec in load_specs if spec.type not in _ROTATIONAL]
+        work = super()._external_work(forces, v, degree, line)
+        domain = self.rod.mesh
+        ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
+        dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
+        carrier = elements.frame_carrier(self.u, self.layout, self.xi, self.rod.arclength)
+        frame = mixed.nodal_frame(self.line.r_s_nodal, carrier.a_nodal)
+
+        def vary(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+            return ufl.derivative(e, self.u, v)
+
+        lam = self.load_factor
+        for spec in load_specs:
+            if spec.type == "moment":
+                value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
+                follower = bool(getattr(spec, "follower", False))
+                term = mixed.moment_work(lam * value, frame, vary, follower)
+                work += term * ds(_TAGS[spec.end])
+            elif spec.type == "torque":
+                value = fem.Constant(domain, default_scalar_type(spec.value))
+                sign = 1.0 if spec.end == "end" else -1.0
+                dtau = vary(self.strain.tau)
+                work += sign * loads.torque_work(lam * value, dtau) * self.line.jacobian * dx
+        return work
+
+    # -- dynamics -----------------------------------------------------------------------------
+    def energy_step_forms(self, *args, **kwargs):  # noqa: D102 - refused with a reason
+        raise NotImplementedError(
+            "the energy-conserving step is written for the four-field energy; the mixed model "
+            "integrates with generalised-alpha"
+        )
+
+    # -- results ------------------------------------------------------------------------------
+    def end_state(self, end: str = "end") -> dict:
+        """As the four-field model's, with the section frame (e1, e2) at the end."""
+        state = super().end_state(end)
+        blocks = elements.vertex_blocks(self.space, self.rod.end_vertices(_TAGS[end]))
+        blocks = blocks[blocks < self.space.dofmap.index_map.size_local]
+        vals = np.zeros(4)
+        if blocks.size:
+            b = blocks[0]
+            vals[:3] = self.u.x.array.reshape(-1, self.layout.block_size)[b, self.layout.a]
+            vals[3] = 1.0
+        vals = self.rod.comm.allreduce(vals, op=MPI.SUM)
+        d = np.asarray(state["director"])
+        e1 = vals[:3] - np.dot(vals[:3], d) * d
+        e1 /= np.linalg.norm(e1)
+        state["e1"] = e1.tolist()
+        state["e2"] = np.cross(d, e1).tolist()
+        state["twist"] = self._twist_angle() if end == "end" else 0.0
+        return state
+
+    def _twist_angle(self) -> float:
+        """psi(L) - psi(0) = int tau dS: the twist of the section frame over the rod (the
+        paper's psi, eliminated here by psi' = Omega.E3)."""
+        if not hasattr(self, "_twist_form"):
+            dx = ufl.Measure(
+                "dx", domain=self.rod.mesh, metadata={"quadrature_degree": self.quadrature.degree}
+            )
+            self._twist_form = fem.form(self.strain.tau * self.line.jacobian * dx)
+        local = fem.assemble_scalar(self._twist_form)
+        return float(self.rod.comm.allreduce(local, op=MPI.SUM))
+
+    def output_expressions(self) -> dict[str, ufl.core.expr.Expr]:
+        """Position, displacement, director and the section axes e1, e2 (vertex values)."""
+        out = super().output_expressions()
+        out.pop("twist")
+        e1, e2, _ = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
+        return out | {"e1": e1, "e2": e2}
+
+    def strains_at_quadrature(self) -> ufl.core.expr.Expr:
+        """(eps, K1, K2, tau) as a UFL vector, for checks and output."""
+        st = self.strain
+        return ufl.as_vector([st.eps, st.K1, st.K2, st.tau])

@@ -1,0 +1,109 @@
+"""Which variational principle a scene is solved with, and why (no DOLFINx).
+
+The joint principle of Section 6 decouples for transversely isotropic rods: (r, psi) solve
+alone, which is the four-field problem of Section 5. So ``principle = "auto"`` takes the
+four-field path when the section bends alike about both axes, the reference is straight and
+untwisted, and the torsional loads are psi-conjugate (``torque``) or dead moments normal to
+the plane the scene stays in; anything else -- a second bending stiffness, a pre-twist, a
+follower moment, a dead moment that couples twist and writhe -- needs the section rotation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from fenics_rods.errors import SceneError
+from fenics_rods.scene.checks import PLANAR_MESSAGE, _planar_obstacle
+from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
+
+
+def _mixed_demand(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[str, str] | None:
+    """(key, reason) of the first input the four-field principle cannot represent, or None."""
+    st = rod.stiffness
+    if not st.isotropic:
+        return "rod.stiffness.EI2", (
+            f"EI1 = {st.EI:g} and EI2 = {st.EI2:g} differ: the section is not transversely "
+            "isotropic, its orientation matters"
+        )
+    if rod.shape.kind != "straight":
+        return "rod.shape", (
+            f'the stress-free shape is curved ("{rod.shape.kind}"): its natural curvature '
+            "needs the section frame"
+        )
+    if rod.pretwist != 0.0:
+        return "rod.pretwist", "the reference is pre-twisted: its section frame matters"
+    for k, load in enumerate(loads):
+        if load.type == "moment" and load.follower:
+            return f"load[{k}].follower", "a follower moment turns with the section"
+    for k, bc in enumerate(bcs):
+        if bc.twist:
+            return f"bc[{k}].twist", (
+                "a prescribed end rotation about the tangent couples twist and writhe (the "
+                "rod may buckle: Greenhill)"
+            )
+    obstacle = _planar_obstacle(rod, bcs, loads)
+    if obstacle is not None:
+        key, reason = obstacle
+        return key, reason + ": a dead moment out of the plane couples twist and writhe"
+    return None
+
+
+def choose_principle(
+    rod: Rod,
+    bcs: Sequence[BC],
+    loads: Sequence[Load],
+    effects: Effects,
+    analysis: Analysis,
+) -> tuple[str, str]:
+    """Resolve analysis.principle: ("four-field" | "mixed", the reason, for reports).
+
+    Raises:
+        SceneError: four-field asked for a rod it cannot represent, or a scene the mixed
+            principle does not (yet) support.
+    """
+    demand = _mixed_demand(rod, bcs, loads)
+    if analysis.principle == "four-field":
+        if demand is not None:
+            key, reason = demand
+            extra = f"; {PLANAR_MESSAGE}" if key.endswith(".value") else ""
+            raise SceneError(
+                key,
+                f"{reason}; the four-field (r, psi) principle asked for by "
+                f'analysis.principle cannot represent it: use "mixed" or "auto"{extra}',
+            )
+        return "four-field", 'analysis.principle = "four-field"'
+    if analysis.principle == "auto" and demand is None:
+        return "four-field", (
+            "transversely isotropic, straight and untwisted, psi-conjugate torques and in-plane "
+            "moments: (r, psi) decouple from the section rotation (paper, end of Section 6)"
+        )
+    reason = demand[1] if demand is not None else 'analysis.principle = "mixed"'
+    _check_mixed(rod, loads, effects, analysis, reason)
+    return "mixed", reason
+
+
+def _check_mixed(
+    rod: Rod, loads: Sequence[Load], effects: Effects, analysis: Analysis, reason: str
+) -> None:
+    """What the mixed model needs and does not support yet."""
+    why = f"the scene is solved with the mixed principle ({reason})"
+    if rod.stiffness.GJ is None:
+        raise SceneError("rod.stiffness.GJ", f"required: {why}, whose section rotation twists")
+    if effects.torsion is False:
+        raise SceneError(
+            "effects.torsion",
+            f"must not be false: {why}, whose section rotation carries the twist",
+        )
+    if effects.planar is True:
+        raise SceneError("effects.planar", f"must not be true: {why}, which is solved in 3D")
+    for k, load in enumerate(loads):
+        if load.type == "distributed_torque":
+            raise SceneError(
+                f"load[{k}].type",
+                f'"distributed_torque" is not available with the mixed principle ({why})',
+            )
+    if analysis.type == "dynamic" and analysis.integrator == "energy":
+        raise SceneError(
+            "analysis.integrator",
+            f'"energy" is written for the four-field energy; {why}: use "alpha"',
+        )

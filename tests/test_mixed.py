@@ -1,0 +1,280 @@
+"""The joint (mixed) principle: TI decoupling, twist-writhe coupling, anisotropy, pre-twist,
+objectivity, Greenhill (independent references: closed forms and Kirchhoff shooting)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scenes import cantilever
+
+from fenics_rods import elements
+from fenics_rods.forms import mixed
+from fenics_rods.references.closed_forms import helix_under_end_moment, rollup_centreline
+from fenics_rods.references.kirchhoff import (
+    KirchhoffSection,
+    greenhill_clamped_critical_moment,
+    kirchhoff_rod,
+)
+from fenics_rods.runner import run
+from fenics_rods.scene import parse_scene
+
+
+def solve(data: dict, principle: str | None = None):
+    if principle is not None:
+        data.setdefault("analysis", {})["principle"] = principle
+    result = run(parse_scene(data))
+    assert result.converged, result.summary["message"]
+    return result
+
+
+def tip(result) -> np.ndarray:
+    return np.array(result.summary["tip"]["position"])
+
+
+# in 3D under a torque the discrete twist of the interpolated frame couples weakly to r, which
+# the four-field psi does not (measured 2.0e-10 at 32 elements)
+CASES = {
+    "elastica": dict(
+        loads=[{"type": "force", "end": "end", "value": [0.0, 5.0, 0.0]}], analysis={}, tol=1e-9
+    ),
+    "end torque and pull": dict(
+        loads=[
+            {"type": "force", "end": "end", "value": [2.0, 0.0, 0.0]},
+            {"type": "torque", "end": "end", "value": 0.8},
+        ],
+        analysis={},
+        tol=1e-9,
+    ),
+    "roll-up": dict(
+        loads=[{"type": "moment", "end": "end", "value": [0.0, 0.0, 2 * math.pi]}],
+        analysis={"load_steps": 4},
+        tol=1e-9,
+    ),
+    "3D force and torque": dict(
+        loads=[
+            {"type": "force", "end": "end", "value": [0.0, 1.0, 1.5]},
+            {"type": "torque", "end": "end", "value": 0.8},
+        ],
+        analysis={"load_steps": 2},
+        tol=1e-9,
+    ),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_mixed_reproduces_four_field_for_transversely_isotropic_rods(case: str) -> None:
+    """The decoupling of Section 6: forced mixed = four-field (r) to 1e-9."""
+    spec = CASES[case]
+
+    def scene() -> dict:
+        data = cantilever(32, GJ=0.7, loads=spec["loads"])
+        data["analysis"] = dict(spec["analysis"])
+        return data
+
+    four = solve(scene(), "four-field")
+    mix = solve(scene(), "mixed")
+    assert four.summary["model"]["principle"] == "four-field"
+    assert mix.summary["model"]["principle"] == "mixed"
+    assert solve(scene()).summary["model"]["principle"] == "four-field"  # auto decouples
+    scale = max(np.linalg.norm(tip(four) - [1.0, 0, 0]), 1.0)
+    err = np.linalg.norm(tip(mix) - tip(four)) / scale
+    print(f"{case}: |tip mixed - tip four-field| / scale = {err:.1e}")
+    assert err < spec["tol"]
+    r_four, r_mix = four.model.nodal_arrays()["r"], mix.model.nodal_arrays()["r"]
+    assert np.abs(r_four - r_mix).max() < spec["tol"] * scale
+    if "torque" in case:  # psi(L) = int tau dS
+        twist_four, twist_mix = four.summary["tip"]["twist"], mix.summary["tip"]["twist"]
+        assert twist_mix == pytest.approx(twist_four, rel=1e-8)
+
+
+def harsch() -> tuple[float, np.ndarray, float]:
+    """Harsch/Herrmann helix: length, end moment (EI = GJ = 1), expected tip."""
+    r0, pitch, coils = 10.0, 50.0, 2
+    c = pitch / (2 * math.pi * r0 * coils)
+    length = math.sqrt(1 + c * c) * r0 * 2 * math.pi * coils
+    k = 1 / (r0 * (1 + c * c))
+    return length, np.array([k * c, 0.0, k]), c
+
+
+def test_dead_moment_with_a_tangential_part_gives_the_exact_helix() -> None:
+    """Twist-writhe coupling: the Harsch helix (m = M everywhere) to 1e-6 relative."""
+    length, moment, _ = harsch()
+    data = cantilever(128, EA=1e4, EI=1.0, GJ=1.0, loads=[])
+    data["rod"]["length"] = length
+    data["load"] = [{"type": "moment", "end": "end", "value": moment.tolist()}]
+    data["analysis"] = {"load_steps": 20}
+    result = solve(data)
+    assert result.summary["model"]["principle"] == "mixed"
+    assert "twist and writhe" in result.summary["model"]["principle_reason"]
+    expected = np.array([18.4848923784809, 0.0, 46.4576016789069])
+    r_exact, _ = helix_under_end_moment(moment, np.array([1.0, 0, 0]), 1.0, 1.0, [length])
+    assert np.allclose(r_exact[0], expected, atol=1e-10)  # the closed form is the reference
+    err = np.linalg.norm(tip(result) - r_exact[0]) / np.linalg.norm(r_exact[0])
+    nodes = result.model.nodal_arrays()
+    r_all, _ = helix_under_end_moment(moment, np.array([1.0, 0, 0]), 1.0, 1.0, nodes["S"])
+    err_all = np.abs(nodes["r"] - r_all).max() / length
+    print(f"Harsch helix, 128 elements: tip error {err:.1e} relative, centreline {err_all:.1e} L")
+    assert err < 1e-6
+    assert err_all < 1e-6
+
+
+def test_helix_converges_at_third_order() -> None:
+    """A general dead moment (GJ != EI): tip errors fall at third order once resolved
+    (measured orders 2.3 and 2.9 over 16, 32, 64 elements)."""
+    moment, gj = np.array([2.0, 1.0, 4.0]), 0.7
+    r_exact, twist = helix_under_end_moment(moment, np.array([1.0, 0, 0]), 1.0, gj, [1.0])
+    errors = []
+    for n in (16, 32, 64):
+        data = cantilever(n, GJ=gj, loads=[{"type": "moment", "end": "end", "value": [2, 1, 4]}])
+        data["analysis"] = {"load_steps": 10}
+        result = solve(data)
+        errors.append(np.linalg.norm(tip(result) - r_exact[0]))
+        assert result.summary["tip"]["twist"] == pytest.approx(twist, rel=1e-5)
+    orders = [math.log2(a / b) for a, b in zip(errors, errors[1:], strict=False)]
+    print(f"helix M = (2, 1, 4): tip errors {errors}, orders {orders}")
+    assert errors[-1] < 2e-7
+    assert orders[-1] > 2.7 and orders[0] > 2.0
+
+
+@pytest.mark.parametrize("axis", [1, 2])
+def test_anisotropic_strip_rolls_into_a_circle_of_radius_EI_over_M(axis: int) -> None:
+    """A strip with EI1 = 1, EI2 = 5 bent about e1 or e2: the circle of radius EI_i/M."""
+    ei = {1: 1.0, 2: 5.0}[axis]
+    # e1 = orientation = e_y, e2 = d x e1 = e_z for a rod along e_x
+    direction = {1: [0.0, 1.0, 0.0], 2: [0.0, 0.0, 1.0]}[axis]
+    moment = math.pi * ei  # half a circle: radius ei/M = 1/pi
+    data = cantilever(
+        64, loads=[{"type": "moment", "end": "end", "value": [moment * c for c in direction]}]
+    )
+    data["rod"]["stiffness"] = {
+        "EA": 1e4,
+        "EI1": 1.0,
+        "EI2": 5.0,
+        "GJ": 0.7,
+        "orientation": [0.0, 1.0, 0.0],
+    }
+    data["analysis"] = {"load_steps": 2}
+    result = solve(data)
+    assert result.summary["model"]["principle"] == "mixed"
+    nodes = result.model.nodal_arrays()
+    radius = ei / moment
+    towards = np.cross(direction, [1.0, 0, 0])  # the centre lies on this side
+    centre = radius * towards
+    distance = np.linalg.norm(nodes["r"] - centre, axis=1)
+    print(f"axis {axis}: max |dist - R| = {np.abs(distance - radius).max():.1e}")
+    assert np.abs(distance - radius).max() < 1e-6
+    # rollup_centreline: (x, y) in the plane of the tangent and the bending side
+    ((x, y, _),) = rollup_centreline(moment, 1.0, ei, np.array([1.0]))
+    assert np.linalg.norm(tip(result) - (x * np.array([1.0, 0, 0]) + y * towards)) < 1e-6
+
+
+def test_pretwisted_strip_stays_straight_and_bends_like_the_shooting_reference() -> None:
+    """No load: the pre-twisted reference is an equilibrium (0 Newton iterations). Under a tip
+    force, a strip with EI2 = 10 EI1 and a half turn of pre-twist bends as the Kirchhoff
+    shooting reference says (K0 = (0, 0, tau0))."""
+    tau0 = math.pi
+    stiffness = {"EA": 1e4, "EI1": 1.0, "EI2": 10.0, "GJ": 0.7, "orientation": [0, 1.0, 0]}
+    data = cantilever(32, loads=[])
+    data["rod"] |= {"stiffness": stiffness, "pretwist": tau0}
+    free = solve(data)
+    assert free.summary["model"]["principle"] == "mixed"
+    assert free.summary["newton_iterations"] == 0
+    assert np.allclose(tip(free), [1.0, 0.0, 0.0], atol=1e-14)
+
+    force = np.array([0.0, 0.5, 0.8])
+    data["load"] = [{"type": "force", "end": "end", "value": force.tolist()}]
+    data["analysis"] = {"load_steps": 2}
+    frame0 = np.column_stack([[0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0]])  # e1, e2, e3 = d
+    ref = kirchhoff_rod(
+        KirchhoffSection(EA=1e4, EI1=1.0, EI2=10.0, GJ=0.7),
+        1.0,
+        K0=np.array([0.0, 0.0, tau0]),
+        Lambda0=frame0,
+        F=force,
+        steps=2,
+    )
+    errors = []
+    for n in (16, 32):
+        data["rod"]["elements"] = n
+        errors.append(np.linalg.norm(tip(solve(data)) - ref.tip_position))
+    print(f"pre-twisted strip: tip errors {errors} (16, 32 elements)")
+    assert errors[-1] < 2e-6  # measured 1.2e-6
+    assert errors[-1] < errors[0] / 8  # fourth order measured (ratio 15.7)
+
+
+def test_rigid_rotation_leaves_the_strains_unchanged() -> None:
+    """Objectivity: rotate a solved 3D state rigidly; energy and every strain at every
+    quadrature point are unchanged to round-off."""
+    data = cantilever(
+        16,
+        loads=[
+            {"type": "force", "end": "end", "value": [0.0, 1.0, 1.5]},
+            {"type": "moment", "end": "end", "value": [0.5, 0.2, 0.1]},
+        ],
+    )
+    data["rod"]["stiffness"] = {"EA": 1e3, "EI1": 1.0, "EI2": 3.0, "GJ": 0.7}
+    model = solve(data).model
+    lay = model.layout
+    rotated = fem.Function(model.space)
+    axis = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    q = np.eye(3) + math.sin(1.3) * k + (1 - math.cos(1.3)) * k @ k
+    old = model.u.x.array.reshape(-1, lay.block_size)
+    new = rotated.x.array.reshape(-1, lay.block_size)
+    basis = model.basis.x.array.reshape(-1, 3, 3)
+    new[:] = old
+    new[:, lay.rho] = old[:, lay.rho] @ q.T  # r - o rotated (Q = identity, o = origin)
+    new[:, lay.q] = np.einsum(
+        "nji,jk,nk->ni", basis, q, np.einsum("nij,nj->ni", basis, old[:, lay.q])
+    )
+    new[:, lay.a] = old[:, lay.a] @ q.T
+    new[:, lay.a_s] = old[:, lay.a_s] @ q.T
+    rotated.x.scatter_forward()
+
+    def strains(u):
+        line = model.line_of(u)
+        carrier = elements.frame_carrier(u, lay, model.xi, model.rod.arclength)
+        st = mixed.strains(line, carrier)
+        return ufl.as_vector([st.eps, st.K1, st.K2, st.tau])
+
+    dx = ufl.Measure("dx", domain=model.rod.mesh, metadata={"quadrature_degree": 4})
+    diff = strains(model.u) - strains(rotated)
+    gap = fem.assemble_scalar(fem.form(ufl.dot(diff, diff) * dx))
+    size = fem.assemble_scalar(fem.form(ufl.dot(strains(model.u), strains(model.u)) * dx))
+    gap = MPI.COMM_WORLD.allreduce(gap, op=MPI.SUM)
+    size = MPI.COMM_WORLD.allreduce(size, op=MPI.SUM)
+    print(f"objectivity: int |strain(Qu) - strain(u)|^2 / int |strain|^2 = {gap / size:.1e}")
+    assert size > 0.1  # a real deformation
+    assert gap / size < 1e-24
+
+
+def test_clamped_rod_twisted_past_greenhill_loses_stability() -> None:
+    """Both ends clamped, the end turned about the tangent by Phi: the straight twisted state
+    is stable below Phi_cr = M_cr L/GJ (M_cr L/EI = 8.9868, clamped Greenhill, from
+    tan(x/2) = x/2) and unstable above it: the lowest omega^2 of the modes about it changes
+    sign (Newton alone stays on the unstable straight branch)."""
+    ei, gj = 1.0, 1.0
+    phi_cr = greenhill_clamped_critical_moment(ei, 1.0) * 1.0 / gj
+    lowest = {}
+    for ratio in (0.95, 1.05):
+        data = cantilever(32, GJ=gj, loads=[], rod={"inertia": {"rhoA": 1.0}})
+        data["bc"] = [
+            {"end": "start", "type": "clamped"},
+            {"end": "end", "type": "clamped", "twist": ratio * phi_cr},
+        ]
+        data["analysis"] = {"type": "modal", "modes": 4, "load_steps": 12}
+        result = solve(data)
+        assert result.summary["model"]["principle"] == "mixed"
+        nodes = result.model.nodal_arrays()
+        assert np.abs(nodes["r"][:, 1:]).max() < 1e-12  # still straight
+        assert result.summary["tip"]["twist"] == pytest.approx(ratio * phi_cr, rel=1e-7)
+        lowest[ratio] = min(result.summary["modes"]["omega_squared"])
+    print(
+        f"Greenhill: lowest omega^2 at 0.95 Phi_cr {lowest[0.95]:.3e}, at 1.05 {lowest[1.05]:.3e}"
+    )
+    assert lowest[0.95] > 0 > lowest[1.05]
