@@ -17,7 +17,7 @@ from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
-from fenics_rods.meshes.curves import Arc, Helix
+from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve
 from fenics_rods.meshes.interval import Orientation, RodMesh
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.model_mixed import MixedStatics
@@ -92,6 +92,8 @@ def build_curve(scene: Scene):
     origin = np.array(rod.origin)
     if shape.kind == "arc":
         return Arc(shape.radius, shape.angle, origin, np.array(rod.direction), shape.normal)
+    if shape.kind == "curve":
+        return PolylineCurve.from_file(shape.file)
     if shape.kind == "helix":
         # rod.origin is the start point; curves.Helix takes the point on its axis
         probe = Helix(shape.radius, shape.pitch, shape.turns, shape.handedness, shape.axis)

@@ -278,3 +278,22 @@ def test_clamped_rod_twisted_past_greenhill_loses_stability() -> None:
         f"Greenhill: lowest omega^2 at 0.95 Phi_cr {lowest[0.95]:.3e}, at 1.05 {lowest[1.05]:.3e}"
     )
     assert lowest[0.95] > 0 > lowest[1.05]
+
+
+def test_anisotropic_strip_has_two_bending_families() -> None:
+    """Modes of a clamped-free strip, EI1 = 1, EI2 = 4 (translational inertia): two bending
+    families omega = (beta_n L)^2 sqrt(EI_i / rho A) / L^2, per axis (Euler-Bernoulli)."""
+    from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
+
+    data = cantilever(64, loads=[], rod={"inertia": {"rhoA": 1.0}})
+    data["rod"]["stiffness"] = {"EA": 1e4, "EI1": 1.0, "EI2": 4.0, "GJ": 0.7}
+    data["analysis"] = {"type": "modal", "modes": 6}
+    data["effects"] = {"inertia": "translational"}
+    summary = solve(data).summary
+    assert summary["model"]["principle"] == "mixed"
+    omega = np.sort(np.array(summary["modes"]["omega"]))
+    beta = np.array(euler_bernoulli_clamped_free_beta(4))
+    expected = np.sort(np.concatenate([beta**2 * 1.0, beta**2 * 2.0]))[:6]
+    print(f"strip modes {omega} vs {expected}")
+    assert np.allclose(omega[:4], expected[:4], rtol=1e-6)
+    assert np.allclose(omega, expected, rtol=3e-6)

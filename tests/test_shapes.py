@@ -106,3 +106,46 @@ def test_bad_shape_keys_name_the_key(rod: dict, key: str) -> None:
     with pytest.raises(SceneError) as info:
         parse_scene(data)
     assert info.value.key == key, str(info.value)
+
+
+def test_centreline_from_a_points_file_matches_the_analytic_helix(tmp_path) -> None:
+    """A helix given as 200 points (spline, arc-length resampled, rotation-minimising frame):
+    unloaded it is an equilibrium; under a tip force a transversely isotropic spring deflects
+    as the analytic helix shape does (the section frame does not matter for EI1 = EI2)."""
+    helix = {"shape": "helix", "radius": 0.3, "pitch": 0.2, "turns": 1.5}
+    stiffness = {"EA": 1e4, "EI": 1.0, "GJ": 0.7}
+    analytic = {
+        "rod": {"elements": 32, "stiffness": stiffness} | helix,
+        "bc": [{"end": "start", "type": "clamped"}],
+        "load": [{"type": "force", "end": "end", "value": [0.0, 0.0, -0.3]}],
+        "analysis": {"load_steps": 2},
+    }
+    reference = run(parse_scene(analytic))
+    curve = reference.model.rod.curve
+    s = np.linspace(0.0, curve.length, 200)
+    points = tmp_path / "helix.txt"
+    np.savetxt(points, curve.position(s))
+    from_file = {
+        "rod": {"elements": 32, "stiffness": stiffness, "shape": "curve", "file": str(points)}
+    }
+    free = run(parse_scene(from_file | {"bc": analytic["bc"]}))
+    assert free.converged and free.summary["newton_iterations"] == 0
+    loaded = run(parse_scene(from_file | {k: analytic[k] for k in ("bc", "load", "analysis")}))
+    assert loaded.converged and reference.converged
+    gap = np.linalg.norm(
+        np.array(loaded.summary["tip"]["position"]) - reference.summary["tip"]["position"]
+    )
+    print(f"points-file helix vs analytic helix: tip gap {gap:.1e}")
+    assert gap < 1e-5
+
+
+def test_unreadable_points_file_names_the_key(tmp_path) -> None:
+    bad = tmp_path / "two.txt"
+    bad.write_text("0 0 0\n1 0 0\n")
+    for name in (str(bad), str(tmp_path / "missing.txt")):
+        data = {
+            "rod": {"elements": 8, "stiffness": dict(STIFFNESS), "shape": "curve", "file": name}
+        }
+        with pytest.raises(SceneError) as info:
+            parse_scene(data)
+        assert info.value.key == "rod.file"

@@ -107,12 +107,24 @@ def test_clamped_clamped_end_pulled_apart():
 
 
 def test_prescribed_end_twist():
-    """A clamp turned by phi about the tangent: psi linear, psi(L) = phi, no torque needed."""
+    """A clamp turned by phi about the tangent: psi linear, psi(L) = phi, no torque needed.
+
+    Four-field forced (its psi-conjugate twist); "auto" takes the mixed principle, since an end
+    rotation about the tangent couples twist and writhe: the same straight, uniformly twisted
+    state, the section axis at the end turned by phi."""
     data = cantilever(8, GJ=1.0)
     data["bc"].append({"end": "end", "type": "clamped", "twist": 2.5})
+    data["analysis"] = {"principle": "four-field"}
     result = solve(data)
     nodal = result.model.nodal_arrays()
     assert np.allclose(nodal["psi"], 2.5 * nodal["S"], atol=1e-12)
+    data["analysis"] = {"load_steps": 2}
+    mixed = solve(data)
+    assert mixed.summary["model"]["principle"] == "mixed"
+    tip_state = mixed.model.end_state("end")
+    assert tip_state["twist"] == pytest.approx(2.5, rel=1e-6)
+    assert np.allclose(tip_state["e1"], [0.0, math.cos(2.5), math.sin(2.5)], atol=1e-12)
+    assert np.abs(mixed.model.nodal_arrays()["r"][:, 1:]).max() < 1e-12
 
 
 def test_pinned_pinned_cable_sags_symmetrically():

@@ -17,8 +17,15 @@ from fenics_rods.scene.checks import PLANAR_MESSAGE, _planar_obstacle
 from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
 
 
-def _mixed_demand(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[str, str] | None:
-    """(key, reason) of the first input the four-field principle cannot represent, or None."""
+def _mixed_demand(
+    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], strict: bool = False
+) -> tuple[str, str] | None:
+    """(key, reason) of the first input the four-field principle cannot represent, or None.
+
+    A clamp's ``twist`` is a four-field input (psi at the end); it becomes an end rotation
+    that couples twist and writhe only with the section rotation, so only "auto" (not
+    ``strict``, the forced four-field check) takes it as a reason for the mixed principle.
+    """
     st = rod.stiffness
     if not st.isotropic:
         return "rod.stiffness.EI2", (
@@ -36,7 +43,7 @@ def _mixed_demand(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[s
         if load.type == "moment" and load.follower:
             return f"load[{k}].follower", "a follower moment turns with the section"
     for k, bc in enumerate(bcs):
-        if bc.twist:
+        if bc.twist and not strict:
             return f"bc[{k}].twist", (
                 "a prescribed end rotation about the tangent couples twist and writhe (the "
                 "rod may buckle: Greenhill)"
@@ -63,6 +70,7 @@ def choose_principle(
     """
     demand = _mixed_demand(rod, bcs, loads)
     if analysis.principle == "four-field":
+        demand = _mixed_demand(rod, bcs, loads, strict=True)
         if demand is not None:
             key, reason = demand
             extra = f"; {PLANAR_MESSAGE}" if key.endswith(".value") else ""

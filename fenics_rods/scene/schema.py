@@ -21,7 +21,7 @@ INTEGRATORS = ("energy", "alpha")
 INITIAL_STATES = ("reference", "static")
 INERTIA = ("auto", "translational", "rotary", "rotary+spin")
 PRINCIPLES = ("auto", "four-field", "mixed")
-ROD_SHAPES = ("straight", "arc", "helix")
+ROD_SHAPES = ("straight", "arc", "helix", "curve")
 HANDEDNESS = ("right", "left")
 QUADRATURE_DEGREES = (2, 30)
 #: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
@@ -76,6 +76,9 @@ class Shape:
         turns: helix turns.
         handedness: "right" or "left".
         axis: helix axis.
+        file: "curve": a text file of 3D points (3 columns), interpolated by a C2 cubic spline
+            and resampled by arc length (the section frame is rotation-minimising).
+        length: the arc length of a "curve" (computed when the scene is read).
     """
 
     kind: str = "straight"
@@ -86,6 +89,8 @@ class Shape:
     turns: float | None = None
     handedness: str = "right"
     axis: Vec3 = (0.0, 0.0, 1.0)
+    file: str | None = None
+    length: float | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,8 +5,11 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 from fenics_rods import sections
 from fenics_rods.errors import SceneError
+from fenics_rods.meshes.curves import PolylineCurve
 from fenics_rods.scene.schema import (
     ANALYSES,
     AXIAL,
@@ -86,12 +89,14 @@ _ROD_KEYS = (
     "turns",
     "handedness",
     "axis",
+    "file",
 )
 #: [rod] keys of each shape (besides the common ones)
 _SHAPE_KEYS = {
     "straight": ("length", "direction"),
     "arc": ("radius", "angle", "normal", "direction"),
     "helix": ("radius", "pitch", "turns", "handedness", "axis"),
+    "curve": ("file",),
 }
 _STIFFNESS_KEYS = ("EA", "EI", "EI1", "EI2", "GJ", "orientation")
 _SECTION_KEYS = {
@@ -143,6 +148,8 @@ def _parse_rod(value: object) -> Rod:
         length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
     elif shape.kind == "arc":
         length = shape.radius * shape.angle
+    elif shape.kind == "curve":
+        length = shape.length
     else:
         length = shape.turns * 2 * math.pi * math.hypot(shape.radius, shape.pitch / (2 * math.pi))
     elements = _integer(
@@ -244,6 +251,8 @@ def _parse_shape(rod: dict) -> Shape:
             )
     if kind == "straight":
         return Shape()
+    if kind == "curve":
+        return _parse_curve_file(rod)
     radius = _real(_required(rod, "radius", "rod", _POSITIVE), "rod.radius", _POSITIVE, _pos)
     if kind == "arc":
         degrees = _real(
@@ -264,6 +273,23 @@ def _parse_shape(rod: dict) -> Shape:
     hand = _choice(rod.get("handedness", "right"), "rod.handedness", HANDEDNESS)
     axis = _direction(rod.get("axis", (0.0, 0.0, 1.0)), "rod.axis")
     return Shape(kind=kind, radius=radius, pitch=pitch, turns=turns, handedness=hand, axis=axis)
+
+
+def _parse_curve_file(rod: dict) -> Shape:
+    """rod.file: a readable text file of at least 4 distinct 3D points (3 columns)."""
+    name = _required(rod, "file", "rod", "the path of a text file of 3D points")
+    if not isinstance(name, str):
+        raise SceneError("rod.file", f"must be a path (a string), got {_show(name)}")
+    try:
+        points = np.loadtxt(name, ndmin=2)
+        if points.shape[1] != 3 or points.shape[0] < 4:
+            raise ValueError(f"{points.shape[0]} rows of {points.shape[1]} columns")
+        curve = PolylineCurve.from_points(points)
+    except (OSError, ValueError) as err:
+        raise SceneError(
+            "rod.file", f"must name a text file of at least 4 distinct 3D points: {err}"
+        ) from None
+    return Shape(kind="curve", file=name, length=float(curve.length))
 
 
 def _parse_stiffness(value: object) -> Stiffness:

@@ -195,7 +195,12 @@ class EnergyIntegrator:
         if ok:
             return StepOutcome(dt, its, 0)
         if depth >= self.max_cuts:
-            raise RuntimeError(f"time step {dt:.3g} did not converge after {depth} cuts")
+            raise RuntimeError(
+                f"time step {dt:.3g} did not converge after {depth} cuts; the "
+                "energy-conserving step keeps the modes far stiffer than 1/dt^2 (fine meshes) "
+                'undamped and Newton can stall on them: integrator = "alpha" with rho_inf < 1 '
+                "damps them"
+            )
         first = self._cut_step(0.5 * dt, depth + 1)
         second = self._cut_step(0.5 * dt, depth + 1)
         return StepOutcome(
