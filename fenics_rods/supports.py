@@ -20,6 +20,7 @@ class Support(Protocol):
     direction: tuple[float, float, float] | None
     twist: float | None
     motion: tuple[tuple[float, float, float], float] | None
+    rotation: tuple[float, float, float] | None
 
 
 def orthonormal_basis(a: np.ndarray, normal: np.ndarray | None = None) -> np.ndarray:
@@ -82,6 +83,7 @@ class EndSupport:
     frequency: float = 0.0
     axis: list[fem.Constant] | None = None
     start_axis: np.ndarray | None = None
+    rotation: np.ndarray | None = None
 
     def update(
         self,
@@ -96,7 +98,12 @@ class EndSupport:
         for c, value in zip(self.position, frame.T @ (p - offset), strict=True):
             c.value = value
         if self.type == "clamped":
-            turn = great_circle_rotation(self.start_direction, self.goal_direction, lam)
+            if self.rotation is not None:  # the whole section, by lambda theta
+                angle = float(np.linalg.norm(self.rotation))
+                axis = self.rotation / angle if angle > 0 else np.array([1.0, 0.0, 0.0])
+                turn = rotation_matrix(axis, lam * angle)
+            else:
+                turn = great_circle_rotation(self.start_direction, self.goal_direction, lam)
             d = turn @ self.start_direction
             basis[self.blocks] = orthonormal_basis(d, normal)
             if self.axis is not None:
@@ -189,4 +196,5 @@ def end_support(
         frequency=0.0 if support.motion is None else float(support.motion[1]),
         axis=axis,
         start_axis=None if reference_axis is None else np.asarray(reference_axis, dtype=float),
+        rotation=None if support.rotation is None else np.asarray(support.rotation, dtype=float),
     )

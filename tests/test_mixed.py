@@ -297,3 +297,34 @@ def test_anisotropic_strip_has_two_bending_families() -> None:
     print(f"strip modes {omega} vs {expected}")
     assert np.allclose(omega[:4], expected[:4], rtol=1e-6)
     assert np.allclose(omega, expected, rtol=3e-6)
+
+
+def test_clamp_rotated_through_several_turns_turns_the_rod_rigidly() -> None:
+    """A clamp turned by the rotation vector theta (|theta| = 3 pi about an oblique axis, a
+    turn and a half) over the load steps, the other end free: the rod turns rigidly, r = R r0,
+    e1 = R e1_0, with zero energy; then a tip force on the turned rod bends it as the same
+    force, turned back, bends the unturned one (objectivity of the loaded problem)."""
+    axis = np.array([1.0, 2.0, 2.0]) / 3.0
+    theta = 3 * math.pi * axis
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    rot = np.eye(3) + math.sin(3 * math.pi) * k + (1 - math.cos(3 * math.pi)) * k @ k
+    stiffness = {"EA": 1e4, "EI1": 1.0, "EI2": 2.0, "GJ": 0.7, "orientation": [0, 1.0, 0]}
+    data = cantilever(16, loads=[])
+    data["rod"]["stiffness"] = stiffness
+    data["bc"] = [{"end": "start", "type": "clamped", "rotation": theta.tolist()}]
+    data["analysis"] = {"load_steps": 12}
+    turned = solve(data)
+    assert turned.summary["model"]["principle"] == "mixed"
+    nodes = turned.model.nodal_arrays()
+    reference = np.column_stack([nodes["S"], 0 * nodes["S"], 0 * nodes["S"]])
+    assert np.abs(nodes["r"] - reference @ rot.T).max() < 1e-10
+    assert np.allclose(turned.model.end_state("end")["e1"], rot @ [0, 1.0, 0], atol=1e-10)
+
+    force = np.array([0.0, 0.4, 0.7])
+    data["load"] = [{"type": "force", "end": "end", "value": (rot @ force).tolist()}]
+    bent_turned = tip(solve(data))
+    plain = cantilever(16, loads=[{"type": "force", "end": "end", "value": force.tolist()}])
+    plain["rod"]["stiffness"] = stiffness
+    plain["analysis"] = {"load_steps": 2}
+    bent = tip(solve(plain))
+    assert np.linalg.norm(bent_turned - rot @ bent) < 1e-9

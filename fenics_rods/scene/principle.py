@@ -43,6 +43,8 @@ def _mixed_demand(
         if load.type == "moment" and load.follower:
             return f"load[{k}].follower", "a follower moment turns with the section"
     for k, bc in enumerate(bcs):
+        if bc.rotation is not None:
+            return f"bc[{k}].rotation", "a prescribed end rotation turns the section frame"
         if bc.twist and not strict:
             return f"bc[{k}].twist", (
                 "a prescribed end rotation about the tangent couples twist and writhe (the "

@@ -139,6 +139,8 @@ class BC:
         motion: (amplitude vector, frequency [Hz]) of a prescribed harmonic motion
             p(t) = p0 + amplitude sin(2 pi frequency t) of a supported end in a dynamic
             analysis, or None.
+        rotation: a rotation vector theta (axis theta/|theta|, angle |theta| [rad], any
+            size): the clamped section turns by lambda theta over the load steps, or None.
     """
 
     end: str
@@ -147,6 +149,7 @@ class BC:
     direction: Vec3 | None
     twist: float | None
     motion: tuple[Vec3, float] | None = None
+    rotation: Vec3 | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -108,13 +108,14 @@ _SECTION_KEYS = {
 }
 _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
-_BC_KEYS = ("end", "type", "position", "direction", "twist", "motion")
+_BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion")
 _MOTION_KEYS = ("amplitude", "frequency")
 #: [[bc]] targets: the support types that may have them, and what they do
 _BC_TARGETS = {
     "position": (("clamped", "pinned"), "can be moved"),
     "direction": (("clamped",), "has a prescribed direction"),
     "twist": (("clamped",), "has a prescribed twist"),
+    "rotation": (("clamped",), "has a prescribed rotation"),
     "motion": (("clamped", "pinned"), "can be shaken"),
 }
 _LOAD_KEYS = ("type", "end", "value", "follower")
@@ -416,6 +417,15 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
             direction = _direction(table["direction"], f"{key}.direction")
         if "twist" in table:
             twist = _real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
+        rotation = None
+        if "rotation" in table:
+            rotation = _vector(table["rotation"], f"{key}.rotation")
+            if "direction" in table or "twist" in table:
+                raise SceneError(
+                    f"{key}.rotation",
+                    "turns the whole section (tangent and axes): give rotation, or direction "
+                    "and twist, not both",
+                )
         motion = None
         if "motion" in table:
             mtable = _table(table["motion"], f"{key}.motion")
@@ -438,7 +448,13 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                     "not both",
                 )
         found[end] = BC(
-            end=end, type=kind, position=position, direction=direction, twist=twist, motion=motion
+            end=end,
+            type=kind,
+            position=position,
+            direction=direction,
+            twist=twist,
+            motion=motion,
+            rotation=rotation,
         )
     free = {e: BC(e, "free", None, None, None) for e in ENDS}
     return found.get("start", free["start"]), found.get("end", free["end"])

@@ -29,6 +29,11 @@ log = logging.getLogger(__name__)
 PREFIX = "rods_statics_"
 
 
+#: Residual norm below which a converged state is accepted whatever the step's scale: the
+#: measured round-off floor of this fourth-order problem reaches 1e-5 at 1024 elements.
+FLOOR = 1e-5
+
+
 def default_options(comm_size: int) -> dict[str, str | int | float]:
     """SNES/KSP options of the static solver (overridable from a scene's [solver] table)."""
     return {
@@ -106,19 +111,57 @@ class StaticSolver:
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
         self.predictor = True
+        self._work = None
 
-    def _solve_at(self, load_factor: float) -> tuple[bool, int, float, str]:
+    def _residual_norm(self) -> float:
+        """||F(u)|| at the current state and load factor (prescribed rows: u - g)."""
+        vec = self.model.u.x.petsc_vec
+        if self._work is None:
+            self._work = vec.duplicate()
+        self.snes.computeFunction(vec, self._work)
+        return float(self._work.norm())
+
+    def _solve_at(self, load_factor: float, start: np.ndarray) -> tuple[bool, int, float, str]:
+        """Newton at ``load_factor`` from the predicted iterate in u; ``start`` is the last
+        converged state.
+
+        PETSc's relative tests alone accepted garbage: a step test ||du|| < stol ||u|| once u
+        itself had blown up, and a residual drop by 1e-10 from a predictor residual of 1e34
+        (measured: clamp turned by 1.5 rad in one load step, "converged" with ||F|| = 1e9 and
+        1e24). So a state is accepted only if its residual is also below 1e-2 of the residual
+        of standing still, ||F(u_start)|| at the new load factor, or below the absolute
+        ``FLOOR`` (the round-off floor of a tiny load step: 5e-7 measured at EA L^2/EI = 1e8);
+        and Newton starts from u_start when the predictor is worse than standing still.
+        """
         model = self.model
+        u = model.u
         model.set_load_factor(load_factor)
+        predicted = u.x.array.copy()
+        u.x.array[:] = start
         for bc in model.bcs:  # start from an iterate that satisfies the prescribed values
-            bc.set(model.u.x.array)
-        model.u.x.scatter_forward()
+            bc.set(u.x.array)
+        u.x.scatter_forward()
+        still = self._residual_norm()
+        u.x.array[:] = predicted
+        for bc in model.bcs:
+            bc.set(u.x.array)
+        u.x.scatter_forward()
+        if not self._residual_norm() <= still:  # also catches a non-finite predictor
+            u.x.array[:] = start
+            for bc in model.bcs:
+                bc.set(u.x.array)
+            u.x.scatter_forward()
         self.problem.solve()
         reason = self.snes.getConvergedReason()
         its = self.snes.getIterationNumber()
-        fnorm = self.snes.getFunctionNorm()
-        ok = reason > 0 and np.isfinite(fnorm) and np.all(np.isfinite(model.u.x.array))
-        return bool(ok), its, float(fnorm), _REASONS.get(reason, str(reason))
+        fnorm = float(self.snes.getFunctionNorm())
+        finite = np.isfinite(fnorm) and bool(np.all(np.isfinite(u.x.array)))
+        small = fnorm <= max(1e-2 * still, FLOOR)
+        ok = reason > 0 and finite and small
+        label = _REASONS.get(reason, str(reason))
+        if reason > 0 and finite and not small:
+            label = f"{label}, but ||F|| = {fnorm:.2e} is not small (standing still: {still:.2e})"
+        return bool(ok), its, fnorm, label
 
     def solve(
         self,
@@ -148,7 +191,7 @@ class StaticSolver:
             if previous is not None and self.predictor:
                 lam_prev, u_prev = previous
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
-            ok, its, fnorm, reason = self._solve_at(target)
+            ok, its, fnorm, reason = self._solve_at(target, saved)
             total_its += its
             if ok:
                 previous = (lam, saved)
@@ -184,6 +227,8 @@ class StaticSolver:
 
     def destroy(self) -> None:
         """Release the PETSc objects (collective: call on every rank)."""
+        if self._work is not None:
+            self._work.destroy()
         self.problem.solver.destroy()
         self.problem.A.destroy()
         self.problem.b.destroy()
