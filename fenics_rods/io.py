@@ -44,7 +44,8 @@ class SeriesWriter:
             )
             f = fem.Function(space, name=name)
             pts = space.element.interpolation_points
-            self._functions.append((f, fem.Expression(expr, pts)))
+            jit = getattr(model, "jit_options", None)
+            self._functions.append((f, fem.Expression(expr, pts, jit_options=jit)))
         self._file = XDMFFile(domain.comm, str(path), "w")
         self._file.write_mesh(domain)
 

@@ -262,11 +262,31 @@ class MixedStatics(FourFieldStatics):
         return float(self.rod.comm.allreduce(local, op=MPI.SUM))
 
     def output_expressions(self) -> dict[str, ufl.core.expr.Expr]:
-        """Position, displacement, director and the section axes e1, e2 (vertex values)."""
+        """Position, displacement, director, the section axes e1, e2, and the contact moment
+        m (interpolated at the vertices from a cell: r'' jumps there at O(h^2))."""
         out = super().output_expressions()
         out.pop("twist")
         e1, e2, _ = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
-        return out | {"e1": e1, "e2": e2}
+        return out | {"e1": e1, "e2": e2, "moment": self.contact_moment()}
+
+    def contact_moment(self) -> ufl.core.expr.Expr:
+        """m = EI1 (K1 - K1_0) e1 + EI2 (K2 - K2_0) e2 + mu d, mu = GJ (tau - tau_0) the
+        twisting moment (the multiplier of psi' = Omega.E3, eq-mix-el-cons).
+
+        The contact force n is not output: its shear part d x m'/|r'| differentiates the
+        cubic's curvature (first-order accurate) and the vertex axial strain carries the
+        reduced rule's controlled remainder times EA (measured: |n| up to 3.4 where n = 0).
+        """
+        st, ref, sec = self.strain, self.ref_strain, self.section
+        k1, k2, tau = st.K1, st.K2, st.tau
+        if ref is not None:
+            k1, k2, tau = k1 - ref.K1, k2 - ref.K2, tau - ref.tau
+        r_s = self.line.r_s
+        d = r_s / ufl.sqrt(ufl.dot(r_s, r_s))
+        a = self.carrier.a
+        p = a - ufl.dot(a, d) * d
+        e1 = p / ufl.sqrt(ufl.dot(p, p))
+        return sec.EI1 * k1 * e1 + sec.EI2 * k2 * ufl.cross(d, e1) + sec.GJ * tau * d
 
     def strains_at_quadrature(self) -> ufl.core.expr.Expr:
         """(eps, K1, K2, tau) as a UFL vector, for checks and output."""

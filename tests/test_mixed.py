@@ -328,3 +328,62 @@ def test_clamp_rotated_through_several_turns_turns_the_rod_rigidly() -> None:
     plain["analysis"] = {"load_steps": 2}
     bent = tip(solve(plain))
     assert np.linalg.norm(bent_turned - rot @ bent) < 1e-9
+
+
+def test_follower_moment_on_an_anisotropic_strip_matches_shooting() -> None:
+    """A follower end moment M = (0.8, 1.5, 0.6) in the end section's frame (e1, e2, d) on a
+    strip with EI2 = 2.5 EI1: tip against the Kirchhoff shooting reference with a follower
+    moment, and different from the dead moment of the same components."""
+    moment = np.array([0.8, 1.5, 0.6])
+    stiffness = {"EA": 1e4, "EI1": 1.0, "EI2": 2.5, "GJ": 0.7, "orientation": [0, 1.0, 0]}
+    frame0 = np.column_stack([[0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0]])  # e1, e2, d at s = 0
+    section = KirchhoffSection(EA=1e4, EI1=1.0, EI2=2.5, GJ=0.7)
+    ref = kirchhoff_rod(section, 1.0, Lambda0=frame0, M=moment, follower=True, steps=4)
+    errors = []
+    for n in (16, 32):
+        data = cantilever(n, loads=[])
+        data["rod"]["stiffness"] = stiffness
+        data["load"] = [
+            {"type": "moment", "end": "end", "value": moment.tolist(), "follower": True}
+        ]
+        data["analysis"] = {"load_steps": 4}
+        result = solve(data)
+        assert result.summary["model"]["principle"] == "mixed"
+        errors.append(np.linalg.norm(tip(result) - ref.tip_position))
+    dead = kirchhoff_rod(section, 1.0, Lambda0=frame0, M=frame0 @ moment, steps=4)
+    print(f"follower moment: tip errors {errors} (16, 32 el.)")
+    assert errors[-1] < 1e-6
+    assert np.linalg.norm(dead.tip_position - ref.tip_position) > 1e-2  # a real difference
+
+
+def test_contact_moment_output() -> None:
+    """m at the vertices: the helix under a dead moment has m = M everywhere; a strip under a
+    tip force F has m(s) = (r(L) - r(s)) x F."""
+    from dolfinx import fem as dfem
+
+    def at_vertices(model, expr) -> np.ndarray:
+        space = dfem.functionspace(model.rod.mesh, ("Lagrange", 1, (3,)))
+        f = dfem.Function(space)
+        pts = space.element.interpolation_points
+        f.interpolate(dfem.Expression(expr, pts, jit_options=model.jit_options))
+        nloc = space.dofmap.index_map.size_local
+        return f.x.array.reshape(-1, 3)[:nloc]
+
+    moment = np.array([2.0, 1.0, 4.0])
+    data = cantilever(32, GJ=0.7, loads=[{"type": "moment", "end": "end", "value": [2, 1, 4]}])
+    data["analysis"] = {"load_steps": 10}
+    model = solve(data).model
+    m = at_vertices(model, model.contact_moment())
+    print(f"helix: max |m - M| = {np.abs(m - moment).max():.1e}")
+    assert np.abs(m - moment).max() < 1e-3 * np.linalg.norm(moment)
+
+    force = np.array([0.0, 0.4, 0.7])
+    data = cantilever(32, loads=[{"type": "force", "end": "end", "value": force.tolist()}])
+    data["rod"]["stiffness"] = {"EA": 1e4, "EI1": 1.0, "EI2": 2.5, "GJ": 0.7}
+    model = solve(data).model
+    m = at_vertices(model, model.contact_moment())
+    nodes = model.nodal_arrays()
+    r = nodes["r"]
+    lever = np.cross(r[np.argmax(nodes["S"])] - r, force)
+    print(f"strip: max |m - (r(L) - r) x F| = {np.abs(m - lever).max():.1e}")
+    assert np.abs(m - lever).max() < 1e-3 * np.linalg.norm(force)
