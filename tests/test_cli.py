@@ -132,3 +132,56 @@ def test_successful_run_keeps_unrelated_files(tmp_path):
     (out / "notes.txt").write_text("mine")
     assert cli("run", str(DEMO), "--out", str(out)).returncode == 0
     assert (out / "notes.txt").read_text() == "mine"
+
+
+HELIX_SPRING = """
+[rod]
+shape = "helix"
+radius = 0.3
+pitch = 0.2
+turns = 1.5
+elements = 24
+
+[rod.section]
+shape = "rectangle"
+width = 0.02
+height = 0.05
+
+[rod.material]
+E = 1.0e4
+nu = 0.3
+
+[[bc]]
+end = "start"
+type = "clamped"
+
+[[load]]
+type = "moment"
+end = "end"
+value = [0.0, 0.0, 1.0e-4]
+follower = true
+
+[output]
+png = false
+"""
+
+
+def test_check_and_run_report_the_mixed_principle(tmp_path):
+    """A rectangular-section helical spring under a follower moment: `check` names the mixed
+    principle and why; `run` writes the section frame and the contact moment to rod.xdmf."""
+    scene = tmp_path / "spring.toml"
+    scene.write_text(HELIX_SPRING)
+    proc = cli("check", str(scene))
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)["model"]
+    assert report["principle"] == "mixed"
+    assert "EI2" in report["principle_reason"] or "curved" in report["principle_reason"]
+    assert report["dofs"] == 25 * 16
+    out = tmp_path / "out"
+    proc = cli("run", str(scene), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] and summary["model"]["principle"] == "mixed"
+    xdmf = (out / "rod.xdmf").read_text()
+    for name in ("position", "director", "e1", "e2", "moment"):
+        assert f'Name="{name}"' in xdmf
