@@ -288,6 +288,19 @@ class MixedStatics(FourFieldStatics):
         e1 = p / ufl.sqrt(ufl.dot(p, p))
         return sec.EI1 * k1 * e1 + sec.EI2 * k2 * ufl.cross(d, e1) + sec.GJ * tau * d
 
+    def nodal_arrays(self) -> dict[str, np.ndarray]:
+        """As the four-field model's (psi = 0: not a field), with the section axis e1 (n, 3)."""
+        out = super().nodal_arrays()
+        nloc = self.space.dofmap.index_map.size_local
+        vals = self.u.x.array.reshape(-1, self.layout.block_size)[:nloc]
+        basis = self.basis.x.array.reshape(-1, 3, 3)[:nloc]
+        d = np.einsum("nij,nj->ni", basis, vals[:, self.layout.q])
+        d /= np.linalg.norm(d, axis=1)[:, None]
+        a = vals[:, self.layout.a]
+        e1 = a - np.einsum("ni,ni->n", a, d)[:, None] * d
+        out["e1"] = e1 / np.linalg.norm(e1, axis=1)[:, None]
+        return out
+
     def strains_at_quadrature(self) -> ufl.core.expr.Expr:
         """(eps, K1, K2, tau) as a UFL vector, for checks and output."""
         st = self.strain

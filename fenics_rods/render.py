@@ -199,6 +199,7 @@ def render_rod(
     title: str | None = None,
     window_size: tuple[int, int] = (1200, 800),
     view_normal: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
 ) -> pathlib.Path:
     """Render a rod centreline off-screen as a shaded tube and save it as a PNG.
 
@@ -228,6 +229,9 @@ def render_rod(
         window_size: image (width, height) in pixels.
         view_normal: optional viewing direction (e.g. the normal of a planar rod's plane);
             the default is the isometric view.
+        axis: optional (n, 3) first section axis e1 at each point: a dark stripe is drawn
+            along the tube surface on that side, so that the section's orientation and
+            twist show.
 
     Returns:
         The absolute path of the written PNG.
@@ -282,6 +286,14 @@ def render_rod(
     line = _polyline(pv, pts_c)
     line.point_data[scalar_name] = scalars
     tube = line.tube(radius=tube_r, n_sides=32, capping=True, scalars=None)
+    stripe = None
+    if axis is not None:
+        e1 = np.asarray(axis, dtype=float)
+        if e1.shape != pts.shape:
+            raise SceneError("axis", f"expected shape {pts.shape}, got shape {e1.shape}")
+        kept = _drop_repeated(pts, tol, e1)
+        side = kept[0] + 1.0 * tube_r * kept[1]
+        stripe = _polyline(pv, side).tube(radius=0.25 * tube_r, n_sides=12)
 
     plotter = pv.Plotter(off_screen=True, window_size=[width, height])
     try:
@@ -304,6 +316,8 @@ def render_rod(
                 "font_family": _FONT,
             },
         )
+        if stripe is not None:
+            plotter.add_mesh(stripe, color="black", smooth_shading=True)
         if ref is not None:
             ref_c = _drop_repeated(ref, tol)[0]
             ref_tube = _polyline(pv, ref_c).tube(radius=0.35 * tube_r, n_sides=16)

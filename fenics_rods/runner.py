@@ -427,8 +427,8 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
     ok = False
     if comm.rank == 0:
         rod = scene.rod
-        reference = np.array(rod.origin)[None, :] + nodal["S"][:, None] * np.array(rod.direction)
-        twist = nodal["psi"] if scene.torsion_active else None
+        reference = model.rod.curve.position(nodal["S"])
+        twist = nodal["psi"] if scene.torsion_active and scene.principle == "four-field" else None
         try:
             from fenics_rods.render import render_rod
 
@@ -438,7 +438,9 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
                 reference=reference,
                 radius=rod.radius,
                 twist=twist,
-                title=f"{Path(scene.source).stem}: four-field principle, {scene.analysis.type}",
+                axis=nodal.get("e1"),
+                title=f"{Path(scene.source).stem}: {model.principle} principle, "
+                f"{scene.analysis.type}",
                 view_normal=scene.plane_normal,
             )
             ok = True

@@ -70,6 +70,12 @@ CASES = {
     "helix": {"points": _helix(), "reference": _straight(), "title": "helix"},
     "closed-circle": {"points": _circle(), "radius": 1e-3, "title": "rolled up"},
     "straight-twist": {"points": _straight(), "twist": np.linspace(0.0, 3.0, 50)},
+    "straight-with-stripe": {
+        "points": _straight(),
+        "axis": np.column_stack(
+            [np.zeros(50), np.cos(np.linspace(0, 3, 50)), np.sin(np.linspace(0, 3, 50))]
+        ),
+    },
     "planar-zero-twist": {
         "points": _planar(),
         "reference": _straight(),
@@ -146,3 +152,17 @@ def test_missing_pyvista_raises_import_error(
         render_rod(_straight(), target)
     assert isinstance(info.value, RenderDependencyError)
     assert not target.parent.exists()
+
+
+def test_stripe_is_black_on_the_tube(tmp_path: Path) -> None:
+    """The section-axis stripe is drawn: many near-black pixels that the plain tube lacks."""
+    pytest.importorskip("pyvista")
+    points = CASES["straight-with-stripe"]["points"]
+    axis = CASES["straight-with-stripe"]["axis"]
+    dark = []
+    for name, extra in (("plain", {}), ("stripe", {"axis": axis})):
+        rgb = _read_rgb(render_rod(points, tmp_path / f"{name}.png", **extra))
+        dark.append(int(np.all(rgb[:, :, :3] < 40, axis=2).sum()))
+    assert dark[1] > dark[0] + 500, dark
+    with pytest.raises(SceneError):
+        render_rod(points, tmp_path / "bad.png", axis=axis[:10])
