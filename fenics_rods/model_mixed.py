@@ -13,8 +13,8 @@ import ufl
 from dolfinx import default_scalar_type, fem, la
 from mpi4py import MPI
 
-from fenics_rods import elements
-from fenics_rods.forms import four_field, loads, mixed
+from fenics_rods import elements, kinematics
+from fenics_rods.forms import four_field, kinetic, loads, mixed
 from fenics_rods.meshes.interval import RodMesh
 from fenics_rods.model import _TAGS, FourFieldStatics, LoadSpec
 from fenics_rods.supports import Support
@@ -224,6 +224,21 @@ class MixedStatics(FourFieldStatics):
         return work
 
     # -- dynamics -----------------------------------------------------------------------------
+    def kinetic_energy(self, velocity: fem.Function, inertia: kinetic.Inertia) -> ufl.Form:
+        """T = int k dS with k of eq-mix-kinetic (fenics_rods.forms.kinetic), the rates being
+        the linearisations at the current state in the direction of ``velocity``."""
+        degree = max(6, self.quadrature.degree)
+        dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": degree})
+        line = self.line
+        r_dot = ufl.derivative(line.r, self.u, velocity)
+        d = kinematics.director(line.r_s)
+        w_perp = ufl.cross(d, ufl.derivative(d, self.u, velocity))
+        a = self.carrier.a
+        p = a - ufl.dot(a, d) * d
+        e1 = p / ufl.sqrt(ufl.dot(p, p))
+        density = kinetic.mixed_kinetic_energy_density(inertia, r_dot, w_perp, e1, ufl.cross(d, e1))
+        return density * line.jacobian * dx
+
     def energy_step_forms(self, *args, **kwargs):  # noqa: D102 - refused with a reason
         raise NotImplementedError(
             "the energy-conserving step is written for the four-field energy; the mixed model "

@@ -355,7 +355,10 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
     def const(value: float | None) -> fem.Constant | None:
         return None if value is None else fem.Constant(domain, default_scalar_type(value))
 
-    inertia = kinetic.Inertia(scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par))
+    axes = None if rod.i1 is None else (const(rod.i1), const(rod.i2))
+    inertia = kinetic.Inertia(
+        scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par), axes
+    )
     modal = solve_modes(
         model.jacobian,
         model.mass_form(inertia),

@@ -116,7 +116,10 @@ def run_dynamic(
     def const(value: float | None) -> fem.Constant | None:
         return None if value is None else fem.Constant(domain, default_scalar_type(value))
 
-    inertia = kinetic.Inertia(scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par))
+    axes = None if rod.i1 is None else (const(rod.i1), const(rod.i2))
+    inertia = kinetic.Inertia(
+        scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par), axes
+    )
     velocity = fem.Function(model.space, name="velocity")
     try:
         ok, message = initial_state(scene, model, velocity, comm)

@@ -387,3 +387,75 @@ def test_contact_moment_output() -> None:
     lever = np.cross(r[np.argmax(nodes["S"])] - r, force)
     print(f"strip: max |m - (r(L) - r) x F| = {np.abs(m - lever).max():.1e}")
     assert np.abs(m - lever).max() < 1e-3 * np.linalg.norm(force)
+
+
+def test_anisotropic_strip_with_rotary_inertia_has_two_rayleigh_families() -> None:
+    """eq-mix-kinetic with I_perp = diag(rho I1, rho I2): a clamped-free strip with EI1 = 1,
+    EI2 = 4, rho A = 1 and slenderness L/r_g = 20 about e1, 100 about e2 vibrates in two
+    Rayleigh families omega = Omega_n(L/r_g) sqrt(EI_i) (Omega from the frequency equation)."""
+    from fenics_rods.references.beams import rayleigh_clamped_free
+
+    data = cantilever(
+        64, loads=[], rod={"inertia": {"rhoA": 1.0, "i1": 1.0 / 20**2, "i2": 1.0 / 100**2}}
+    )
+    data["rod"]["stiffness"] = {"EA": 1e4, "EI1": 1.0, "EI2": 4.0, "GJ": 0.7}
+    data["analysis"] = {"type": "modal", "modes": 6}
+    summary = solve(data).summary
+    assert summary["model"]["principle"] == "mixed"
+    assert summary["model"]["inertia"] == "rotary"
+    omega = np.sort(np.array(summary["modes"]["omega"]))
+    families = np.concatenate(
+        [rayleigh_clamped_free(20.0, 4) * 1.0, rayleigh_clamped_free(100.0, 4) * 2.0]
+    )
+    expected = np.sort(families)[:6]
+    print(f"rotary strip modes {omega} vs {expected}")
+    assert np.allclose(omega[:4], expected[:4], rtol=1e-6)
+    assert np.allclose(omega, expected, rtol=3e-6)
+
+
+def test_released_anisotropic_strip_vibrates_at_both_axes_frequencies() -> None:
+    """Generalised-alpha on the mixed residual: a strip (EI1 = 1 about e1 = e_y, EI2 = 4 about
+    e2 = e_z) released from a small tip deflection along (0, 1, 1): tip_z moves at the first
+    frequency about e1 (omega_1 sqrt(EI1)), tip_y at that about e2 (omega_1 sqrt(EI2))."""
+    from scipy.optimize import least_squares
+
+    from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
+
+    beta = euler_bernoulli_clamped_free_beta(3) ** 2
+    period = 2 * math.pi / beta[0]
+    n = 200
+    data = cantilever(24, loads=[], rod={"inertia": {"rhoA": 1.0}})
+    data["rod"]["stiffness"] = {"EA": 1e4, "EI1": 1.0, "EI2": 4.0, "GJ": 0.7}
+    data["analysis"] = {
+        "type": "dynamic",
+        "t_end": 2 * period,
+        "dt": period / n,
+        "rho_inf": 0.9,
+    }
+    data["effects"] = {"inertia": "translational"}
+    data["initial"] = {
+        "state": "static",
+        "load": [{"type": "force", "end": "end", "value": [0.0, 1e-4, 1e-4]}],
+    }
+    result = run(parse_scene(data))
+    assert result.converged, result.summary["message"]
+    assert result.summary["model"]["principle"] == "mixed"
+    t = np.array([r["t"] for r in result.history])
+    measured = {}
+    for key, stiff in (("tip_z", 1.0), ("tip_y", 4.0)):
+        y = np.array([r[key] for r in result.history]) * 1e4
+        guess_w = beta * math.sqrt(stiff)
+
+        def residual(p, y=y):
+            w, c = p[:3], p[3:].reshape(3, 2)
+            fit = sum(c[k, 0] * np.cos(w[k] * t) + c[k, 1] * np.sin(w[k] * t) for k in range(3))
+            return fit - y
+
+        guess = np.concatenate([guess_w, [y[0], 0, 0, 0, 0, 0]])
+        measured[key] = least_squares(residual, guess, xtol=1e-14, ftol=1e-14).x[0]
+    print(
+        f"strip release: omega from tip_z {measured['tip_z']:.6f} (EI1: {beta[0]:.6f}), "
+        f"from tip_y {measured['tip_y']:.6f} (EI2: {2 * beta[0]:.6f})"
+    )
+    assert measured["tip_z"] == pytest.approx(beta[0], rel=2e-3)
+    assert measured["tip_y"] == pytest.approx(2 * beta[0], rel=2e-3)

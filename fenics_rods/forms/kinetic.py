@@ -27,12 +27,30 @@ KINDS = ("translational", "rotary", "rotary+spin")
 
 @dataclass(frozen=True)
 class Inertia:
-    """Section inertia per unit length: A_rho = rho A, i_perp = rho I, i_par = rho (I1 + I2)."""
+    """Section inertia per unit length: A_rho = rho A, i_perp = rho I, i_par = rho (I1 + I2);
+    ``i_axes`` = (rho I1, rho I2) about the section axes e1, e2 (mixed principle), or None."""
 
     kind: str
     rho_a: Expr | float
     i_perp: Expr | float | None = None
     i_par: Expr | float | None = None
+    i_axes: tuple[Expr | float, Expr | float] | None = None
+
+
+def mixed_kinetic_energy_density(
+    inertia: Inertia, r_dot: Expr, w_perp: Expr | None, e1: Expr | None, e2: Expr | None
+) -> Expr:
+    """1/2 A_rho |r_dot|^2 + 1/2 W_perp . I_perp W_perp (eq-mix-kinetic, with the A_rho the
+    paper drops), w_perp = d x d_dot, W_perp = (w.e1, w.e2): I_perp = diag(rho I1, rho I2),
+    or rho I about both axes without ``i_axes``. The spin about d is left out, as the mixed
+    principle requires (Section 6)."""
+    k = 0.5 * inertia.rho_a * ufl.dot(r_dot, r_dot)
+    if inertia.kind == "translational":
+        return k
+    if inertia.i_axes is None:
+        return k + 0.5 * inertia.i_perp * ufl.dot(w_perp, w_perp)
+    i1, i2 = inertia.i_axes
+    return k + 0.5 * i1 * ufl.dot(w_perp, e1) ** 2 + 0.5 * i2 * ufl.dot(w_perp, e2) ** 2
 
 
 def kinetic_energy_density(

@@ -32,6 +32,10 @@ def _mixed_demand(
             f"EI1 = {st.EI:g} and EI2 = {st.EI2:g} differ: the section is not transversely "
             "isotropic, its orientation matters"
         )
+    if rod.i1 is not None and rod.i1 != rod.i2:
+        return "rod.inertia.i1", (
+            "the rotary inertias about e1 and e2 differ: the section orientation matters"
+        )
     if rod.shape.kind != "straight":
         return "rod.shape", (
             f'the stress-free shape is curved ("{rod.shape.kind}"): its natural curvature '
@@ -112,6 +116,12 @@ def _check_mixed(
                 f"load[{k}].type",
                 f'"distributed_torque" is not available with the mixed principle ({why})',
             )
+    if effects.inertia == "rotary+spin":
+        raise SceneError(
+            "effects.inertia",
+            f'"rotary+spin" is not available: {why}, which leaves out the spin of the section '
+            'about its director (paper, Section 6): use "rotary" or "translational"',
+        )
     if analysis.type == "dynamic" and analysis.integrator == "energy":
         raise SceneError(
             "analysis.integrator",

@@ -110,6 +110,8 @@ class Rod:
         i_par: spin inertia per length about the tangent, rho (I1 + I2).
         pretwist: natural twist rate tau_0 of the straight reference [rad/length].
         shape: the stress-free shape (straight unless given).
+        i1, i2: rotary inertias per length rho I1, rho I2 about the section axes e1, e2
+            (mixed principle), or None (i_perp about both).
     """
 
     length: float
@@ -124,6 +126,8 @@ class Rod:
     i_par: float | None = None
     pretwist: float = 0.0
     shape: Shape = Shape()
+    i1: float | None = None
+    i2: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -339,7 +343,13 @@ class Scene:
             return self.effects.inertia
         if self.analysis.type == "dynamic" and self.analysis.integrator == "energy":
             return "translational"
-        if self.torsion_active and self.rod.i_par is not None and self.rod.i_perp is not None:
+        mixed = self.principle == "mixed"  # which leaves out the spin about d (Section 6)
+        if (
+            not mixed
+            and self.torsion_active
+            and self.rod.i_par is not None
+            and self.rod.i_perp is not None
+        ):
             return "rotary+spin"
         return "rotary" if self.rod.i_perp is not None else "translational"
 

@@ -107,7 +107,7 @@ _SECTION_KEYS = {
     "square": ("shape", "side"),
 }
 _MATERIAL_KEYS = ("E", "nu", "G", "density")
-_INERTIA_KEYS = ("rhoA", "i_perp", "i_par")
+_INERTIA_KEYS = ("rhoA", "i_perp", "i_par", "i1", "i2")
 _BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion")
 _MOTION_KEYS = ("amplitude", "frequency")
 #: [[bc]] targets: the support types that may have them, and what they do
@@ -192,6 +192,19 @@ def _parse_rod(value: object) -> Rod:
         if ("i_par" in inertia)
         else None
     )
+    i1 = i2 = None
+    if ("i1" in inertia) != ("i2" in inertia):
+        missing = "i2" if "i1" in inertia else "i1"
+        raise SceneError(
+            f"rod.inertia.{missing}",
+            "required with its partner: the rotary inertias rho I1, rho I2 about e1, e2 go "
+            "together",
+        )
+    if "i1" in inertia:
+        i1 = _real(inertia["i1"], "rod.inertia.i1", _POSITIVE, _pos)
+        i2 = _real(inertia["i2"], "rod.inertia.i2", _POSITIVE, _pos)
+        if i_perp is None:
+            i_perp = 0.5 * (i1 + i2)
 
     radius: float | None = None
     if has_stiffness:
@@ -223,6 +236,9 @@ def _parse_rod(value: object) -> Rod:
             # the kinetic energies take one rotary inertia for both bending axes: the mean
             i_perp = 0.5 * density * props.Ip if i_perp is None else i_perp
             i_par = density * props.Ip if i_par is None else i_par
+            if props.I1 != props.I2:
+                i1 = density * props.I1 if i1 is None else i1
+                i2 = density * props.I2 if i2 is None else i2
 
     return Rod(
         length=length,
@@ -237,6 +253,8 @@ def _parse_rod(value: object) -> Rod:
         i_par=i_par,
         pretwist=pretwist,
         shape=shape,
+        i1=i1,
+        i2=i2,
     )
 
 
