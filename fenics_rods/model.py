@@ -450,12 +450,15 @@ class FourFieldStatics:
         }
 
     def nodal_arrays(self) -> dict[str, np.ndarray]:
-        """Owned vertex values: arc length S, position r (n, 3) and twist psi."""
+        """Owned vertex values: arc length S, position r (n, 3), twist psi and director d."""
         nloc = self.space.dofmap.index_map.size_local
         vals = self.u.x.array.reshape(-1, self.layout.block_size)[:nloc]
         psi = vals[:, self.layout.psi] if self.with_twist else np.zeros(nloc)
+        basis = self.basis.x.array.reshape(-1, 3, 3)[:nloc, :, : self.layout.dim]
+        slope = np.einsum("nij,nj->ni", basis, vals[:, self.layout.q])
         return {
             "S": self.rod.arclength.x.array[:nloc].copy(),
             "r": self.offset_point + vals[:, self.layout.rho] @ self.frame_matrix.T,
             "psi": psi.copy(),
+            "d": slope / np.linalg.norm(slope, axis=1)[:, None],
         }

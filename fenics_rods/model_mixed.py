@@ -308,9 +308,7 @@ class MixedStatics(FourFieldStatics):
         out = super().nodal_arrays()
         nloc = self.space.dofmap.index_map.size_local
         vals = self.u.x.array.reshape(-1, self.layout.block_size)[:nloc]
-        basis = self.basis.x.array.reshape(-1, 3, 3)[:nloc]
-        d = np.einsum("nij,nj->ni", basis, vals[:, self.layout.q])
-        d /= np.linalg.norm(d, axis=1)[:, None]
+        d = out["d"]
         a = vals[:, self.layout.a]
         e1 = a - np.einsum("ni,ni->n", a, d)[:, None] * d
         out["e1"] = e1 / np.linalg.norm(e1, axis=1)[:, None]

@@ -12,7 +12,7 @@ import numpy as np
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
-from fenics_rods import DOLFINX_VERSION, __version__, elements, io
+from fenics_rods import DOLFINX_VERSION, __version__, elements, io, recovery
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
@@ -424,6 +424,12 @@ def _write_modes(
     writer.close()
 
 
+def recovered_axis(model: FourFieldStatics, nodal: dict) -> np.ndarray:
+    """e1 at the vertices after a four-field solve (fenics_rods.recovery; gathered arrays)."""
+    frame0 = model.rod.curve.frame(np.array([0.0]))[0]
+    return recovery.section_axis(nodal["r"], nodal["d"], nodal["psi"], frame0[:, 2], frame0[:, 0])
+
+
 def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
     """PNG of the deformed rod (rank 0); a failed picture is a warning, not a failed run."""
     nodal = io.gather_centreline(model, comm)
@@ -432,6 +438,9 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
         rod = scene.rod
         reference = model.rod.curve.position(nodal["S"])
         twist = nodal["psi"] if scene.torsion_active and scene.principle == "four-field" else None
+        axis = nodal.get("e1")
+        if axis is None and twist is not None:  # the decoupled path: Lambda from (r, psi)
+            axis = recovered_axis(model, nodal)
         try:
             from fenics_rods.render import render_rod
 
@@ -441,7 +450,7 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
                 reference=reference,
                 radius=rod.radius,
                 twist=twist,
-                axis=nodal.get("e1"),
+                axis=axis,
                 title=f"{Path(scene.source).stem}: {model.principle} principle, "
                 f"{scene.analysis.type}",
                 view_normal=scene.plane_normal,

@@ -459,3 +459,27 @@ def test_released_anisotropic_strip_vibrates_at_both_axes_frequencies() -> None:
     )
     assert measured["tip_z"] == pytest.approx(beta[0], rel=2e-3)
     assert measured["tip_y"] == pytest.approx(2 * beta[0], rel=2e-3)
+
+
+def test_decoupled_path_recovers_the_section_frame() -> None:
+    """After a four-field solve, Lambda from (r, psi) (Bishop transport turned by psi) is the
+    mixed principle's section frame: the same e1 at every vertex to O(h^4) (3D force and
+    torque on a TI rod, 32 elements)."""
+    from fenics_rods.io import gather_centreline
+    from fenics_rods.runner import recovered_axis
+
+    loads = CASES["3D force and torque"]["loads"]
+
+    def scene(principle: str) -> dict:
+        data = cantilever(32, GJ=0.7, loads=loads)
+        data["analysis"] = {"load_steps": 2, "principle": principle}
+        return data
+
+    four, mix = solve(scene("four-field")), solve(scene("mixed"))
+    nodal = gather_centreline(four.model, MPI.COMM_WORLD)
+    mixed_nodal = gather_centreline(mix.model, MPI.COMM_WORLD)
+    if MPI.COMM_WORLD.rank == 0:
+        e1 = recovered_axis(four.model, nodal)
+        gap = np.abs(e1 - mixed_nodal["e1"]).max()
+        print(f"recovered e1 vs mixed e1: max gap {gap:.1e}")
+        assert gap < 1e-5

@@ -395,6 +395,29 @@ _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(20)
 _CHUNK = 8192
 
 
+def double_reflection(points: np.ndarray, tangents: np.ndarray, r0: np.ndarray) -> np.ndarray:
+    """Rotation-minimising (Bishop) transport of the normal r0 along sampled points and unit
+    tangents (W. Wang, B. Juettler, D. Zheng, Y. Liu, ACM TOG 27 (2008): the double-reflection
+    method, fourth-order accurate in the spacing). Returns the (n, 3) transported normals."""
+    x, t = np.asarray(points, dtype=float), np.asarray(tangents, dtype=float)
+    r = np.empty_like(x)
+    r[0] = r0
+    for i in range(x.shape[0] - 1):
+        v1 = x[i + 1] - x[i]
+        c1 = v1 @ v1
+        if c1 <= 1e-300:  # coincident points: nothing to reflect
+            r_l, t_l = r[i], t[i]
+        else:
+            r_l = r[i] - (2.0 / c1) * (v1 @ r[i]) * v1
+            t_l = t[i] - (2.0 / c1) * (v1 @ t[i]) * v1
+        v2 = t[i + 1] - t_l
+        c2 = v2 @ v2
+        r_next = r_l if c2 <= 1e-300 else r_l - (2.0 / c2) * (v2 @ r_l) * v2
+        r_next = r_next - (r_next @ t[i + 1]) * t[i + 1]  # remove round-off drift
+        r[i + 1] = r_next / np.linalg.norm(r_next)
+    return r
+
+
 class PolylineCurve:
     """A C2 cubic-spline centreline through given points, parametrised by true arc length.
 
@@ -580,18 +603,7 @@ class PolylineCurve:
         x = self._x(grid_u)
         d = self._dx(grid_u)
         t = d / np.linalg.norm(d, axis=1)[:, None]
-        r = np.empty_like(x)
-        r[0] = _perpendicular("normal", t[0], normal)
-        for i in range(grid_u.size - 1):
-            v1 = x[i + 1] - x[i]
-            c1 = v1 @ v1
-            r_l = r[i] - (2.0 / c1) * (v1 @ r[i]) * v1
-            t_l = t[i] - (2.0 / c1) * (v1 @ t[i]) * v1
-            v2 = t[i + 1] - t_l
-            c2 = v2 @ v2
-            r_next = r_l if c2 <= 1e-300 else r_l - (2.0 / c2) * (v2 @ r_l) * v2
-            r_next = r_next - (r_next @ t[i + 1]) * t[i + 1]  # remove round-off drift
-            r[i + 1] = r_next / np.linalg.norm(r_next)
+        r = double_reflection(x, t, _perpendicular("normal", t[0], normal))
         self._g = CubicSpline(grid_s, r, axis=0)
         self._dg = self._g.derivative(1)
 
