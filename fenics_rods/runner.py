@@ -65,6 +65,10 @@ def model_report(scene: Scene) -> dict:
     }
 
 
+#: what summary.json reports of the tip (e1, e2: the section axes, mixed principle)
+_TIP_KEYS = ("position", "director", "twist", "e1", "e2")
+
+
 def _mixed_report(scene: Scene) -> dict:
     layout = elements.Layout(3, with_twist=False, with_frame=True)
     return {
@@ -251,7 +255,7 @@ def run(
         "converged": result.converged,
         "message": result.message,
         "model": model_report(scene) | {"dofs": model.dofs},
-        "tip": {"position": tip["position"], "director": tip["director"], "twist": tip["twist"]},
+        "tip": {k: tip[k] for k in _TIP_KEYS if k in tip},
         "newton_iterations": result.newton_iterations,
         "rejected_steps": result.rejected_steps,
         "load_steps": [
@@ -321,7 +325,7 @@ def _run_dynamic(
         "converged": ok,
         "message": parts.pop("message"),
         "model": model_report(scene) | {"dofs": model.dofs, "inertia": scene.inertia},
-        "tip": {"position": tip["position"], "director": tip["director"], "twist": tip["twist"]},
+        "tip": {k: tip[k] for k in _TIP_KEYS if k in tip},
     } | parts
     summary["wall_time_s"]["total"] = time.perf_counter() - t_start
     summary["scene"] = scene.describe()

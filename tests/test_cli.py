@@ -182,6 +182,8 @@ def test_check_and_run_report_the_mixed_principle(tmp_path):
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["converged"] and summary["model"]["principle"] == "mixed"
+    e1, e2, d = (np.array(summary["tip"][k]) for k in ("e1", "e2", "director"))
+    assert np.allclose(np.cross(e1, e2), d, atol=1e-12)  # a right-handed section frame
     xdmf = (out / "rod.xdmf").read_text()
     for name in ("position", "director", "e1", "e2", "moment"):
         assert f'Name="{name}"' in xdmf
