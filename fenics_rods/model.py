@@ -17,7 +17,8 @@ from mpi4py import MPI
 from fenics_rods import elements, kinematics, materials
 from fenics_rods.forms import four_field, kinetic, loads
 from fenics_rods.meshes.interval import END, START, RodMesh
-from fenics_rods.supports import EndSupport, Support, end_support, orthonormal_basis
+from fenics_rods.rotations import orthonormal_basis
+from fenics_rods.supports import EndSupport, Support, end_support
 
 _TAGS = {"start": START, "end": END}
 

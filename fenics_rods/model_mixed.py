@@ -203,8 +203,7 @@ class MixedStatics(FourFieldStatics):
         domain = self.rod.mesh
         ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
-        carrier = elements.frame_carrier(self.u, self.layout, self.xi, self.rod.arclength)
-        frame = mixed.nodal_frame(self.line.r_s_nodal, carrier.a_nodal)
+        frame = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
 
         def vary(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
             return ufl.derivative(e, self.u, v)
@@ -233,10 +232,8 @@ class MixedStatics(FourFieldStatics):
         r_dot = ufl.derivative(line.r, self.u, velocity)
         d = kinematics.director(line.r_s)
         w_perp = ufl.cross(d, ufl.derivative(d, self.u, velocity))
-        a = self.carrier.a
-        p = a - ufl.dot(a, d) * d
-        e1 = p / ufl.sqrt(ufl.dot(p, p))
-        density = kinetic.mixed_kinetic_energy_density(inertia, r_dot, w_perp, e1, ufl.cross(d, e1))
+        e1, e2 = mixed.section_axes(d, self.carrier.a)
+        density = kinetic.mixed_kinetic_energy_density(inertia, r_dot, w_perp, e1, e2)
         return density * line.jacobian * dx
 
     def energy_step_forms(self, *args, **kwargs):  # noqa: D102 - refused with a reason
@@ -296,12 +293,9 @@ class MixedStatics(FourFieldStatics):
         k1, k2, tau = st.K1, st.K2, st.tau
         if ref is not None:
             k1, k2, tau = k1 - ref.K1, k2 - ref.K2, tau - ref.tau
-        r_s = self.line.r_s
-        d = r_s / ufl.sqrt(ufl.dot(r_s, r_s))
-        a = self.carrier.a
-        p = a - ufl.dot(a, d) * d
-        e1 = p / ufl.sqrt(ufl.dot(p, p))
-        return sec.EI1 * k1 * e1 + sec.EI2 * k2 * ufl.cross(d, e1) + sec.GJ * tau * d
+        d = kinematics.director(self.line.r_s)
+        e1, e2 = mixed.section_axes(d, self.carrier.a)
+        return sec.EI1 * k1 * e1 + sec.EI2 * k2 * e2 + sec.GJ * tau * d
 
     def nodal_arrays(self) -> dict[str, np.ndarray]:
         """As the four-field model's (psi = 0: not a field), with the section axis e1 (n, 3)."""
@@ -313,8 +307,3 @@ class MixedStatics(FourFieldStatics):
         e1 = a - np.einsum("ni,ni->n", a, d)[:, None] * d
         out["e1"] = e1 / np.linalg.norm(e1, axis=1)[:, None]
         return out
-
-    def strains_at_quadrature(self) -> ufl.core.expr.Expr:
-        """(eps, K1, K2, tau) as a UFL vector, for checks and output."""
-        st = self.strain
-        return ufl.as_vector([st.eps, st.K1, st.K2, st.tau])

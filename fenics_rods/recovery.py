@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from fenics_rods.meshes.curves import double_reflection
-from fenics_rods.supports import great_circle_rotation, rotation_matrix
+from fenics_rods.rotations import great_circle_rotation, rotation_matrix
 
 
 def section_axis(

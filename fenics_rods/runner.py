@@ -352,17 +352,23 @@ def _split_options(options: dict) -> tuple[dict, dict]:
     return {k: v for k, v in options.items() if k not in modal}, modal
 
 
-def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) -> ModalResult:
-    """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
-    rod, domain = scene.rod, model.rod.mesh
+def section_inertia(scene: Scene, domain) -> kinetic.Inertia:
+    """The kinetic-energy data of a scene (effects.inertia resolved) as mesh constants."""
+    rod = scene.rod
 
     def const(value: float | None) -> fem.Constant | None:
         return None if value is None else fem.Constant(domain, default_scalar_type(value))
 
     axes = None if rod.i1 is None else (const(rod.i1), const(rod.i2))
-    inertia = kinetic.Inertia(
+    return kinetic.Inertia(
         scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par), axes
     )
+
+
+def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) -> ModalResult:
+    """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
+    domain = model.rod.mesh
+    inertia = section_inertia(scene, domain)
     modal = solve_modes(
         model.jacobian,
         model.mass_form(inertia),

@@ -109,17 +109,11 @@ def run_dynamic(
 
     ``progress(step, steps, t)`` is called after every step (the CLI draws a bar with it).
     """
+    from fenics_rods.runner import section_inertia  # the two composition-root modules
+
     an = scene.analysis
     domain = model.rod.mesh
-    rod = scene.rod
-
-    def const(value: float | None) -> fem.Constant | None:
-        return None if value is None else fem.Constant(domain, default_scalar_type(value))
-
-    axes = None if rod.i1 is None else (const(rod.i1), const(rod.i2))
-    inertia = kinetic.Inertia(
-        scene.inertia, const(rod.rhoA), const(rod.i_perp), const(rod.i_par), axes
-    )
+    inertia = section_inertia(scene, domain)
     velocity = fem.Function(model.space, name="velocity")
     try:
         ok, message = initial_state(scene, model, velocity, comm)

@@ -16,8 +16,19 @@ FORBIDDEN = {
     "forms": {"petsc4py", "fenics_rods.scene", "fenics_rods.runner", "fenics_rods.model"},
     "forms.four_field": {"dolfinx"},  # pure UFL (the contract names DOLFINx types only)
     "forms.loads": {"dolfinx"},
-    "solvers": {"fenics_rods.scene", "fenics_rods.forms.four_field", "fenics_rods.model"},
+    "solvers": {
+        "fenics_rods.scene",
+        "fenics_rods.forms.four_field",
+        "fenics_rods.forms.mixed",
+        "fenics_rods.model",
+        "fenics_rods.model_mixed",
+    },
     "model": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
+    "model_mixed": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
+    "forms.mixed": {"dolfinx"},  # pure UFL
+    "recovery": {"dolfinx", "petsc4py", "ufl"},
+    "rotations": {"dolfinx", "petsc4py", "ufl"},
+    "sections": {"dolfinx", "petsc4py", "ufl"},
     "io": {"fenics_rods.scene", "fenics_rods.runner"},
     "render": {"dolfinx", "fenics_rods.scene", "fenics_rods.runner"},
     "references": {"dolfinx", "ufl", "petsc4py"},

@@ -6,7 +6,8 @@ K = Lambda^T kappa with kappa = d x d', and the twist tau.
 
 Parametrisation of Lambda: a director triad with e3 = d = r'/|r'| by construction, so that
 Kirchhoff's constraint (Lambda^T r') x E3 = 0 of eq-mixed-action holds strongly (its multiplier
-eta is not a field; see :func:`shear_force` for the reaction it carries). The first section
+eta is not a field; the reaction it carries is the shear force mu d/|r'| x d' of
+eq-mix-el-proof9). The first section
 axis is carried by a cubic Hermite vector field a(S),
 
     e1 = p/|p|,  p = a - (a.d) d,   e2 = d x e1,
@@ -96,12 +97,17 @@ def strains(line: Centreline, carrier: FrameCarrier) -> Strains:
     return Strains(eps=root - 1, K1=k1, K2=k2, tau=tau)
 
 
+def section_axes(d: Expr, a: Expr) -> tuple[Expr, Expr]:
+    """e1 = p/|p| with p = a - (a.d) d, and e2 = d x e1."""
+    p = a - ufl.dot(a, d) * d
+    e1 = p / ufl.sqrt(ufl.dot(p, p))
+    return e1, ufl.cross(d, e1)
+
+
 def nodal_frame(r_s_nodal: Expr, a_nodal: Expr) -> tuple[Expr, Expr, Expr]:
     """(e1, e2, d) from the nodal slope and carrier (exact at vertices)."""
     d = kinematics.director(r_s_nodal)
-    p = a_nodal - ufl.dot(a_nodal, d) * d
-    e1 = p / ufl.sqrt(ufl.dot(p, p))
-    return e1, ufl.cross(d, e1), d
+    return (*section_axes(d, a_nodal), d)
 
 
 def bending_torsion_energy(strain: Strains, reference: Strains | None, section: Section) -> Expr:
