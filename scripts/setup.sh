@@ -150,9 +150,9 @@ have=$(cat -- "$stamp" 2>/dev/null || true)
 if ((created == 0)) && [[ $want == "$have" ]]; then
     say "packages: up to date (pyproject.toml unchanged)"
 else
-    say "packages: pip install -e .[dolfinx,render,dev] (first time takes a few minutes)"
+    say "packages: pip install -e .[dolfinx,render,geometry,dev] (first time takes a few minutes)"
     rm -f -- "$stamp"
-    "$venv/bin/python" -m pip install -qq -e ".[dolfinx,render,dev]"
+    "$venv/bin/python" -m pip install -qq -e ".[dolfinx,render,geometry,dev]"
     printf '%s\n' "$want" >"$stamp"
 fi
 
