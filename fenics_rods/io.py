@@ -34,9 +34,22 @@ class SeriesWriter:
     exact nodal values of the Hermite centreline.
     """
 
-    def __init__(self, model: Observable, domain, path: Path) -> None:
-        self._functions: list[tuple[fem.Function, fem.Expression]] = []
+    def __init__(
+        self,
+        model: Observable,
+        domain,
+        path: Path,
+        extra: Mapping[str, fem.Function] | None = None,
+    ) -> None:
+        """``extra``: P1 fields kept up to date by the caller, written as they are (they
+        replace model fields of the same name)."""
+        self._functions: list[tuple[fem.Function, fem.Expression | None]] = []
+        extra = dict(extra or {})
+        for f in extra.values():
+            self._functions.append((f, None))
         for name, expr in model.output_expressions().items():
+            if name in extra:
+                continue
             space = (
                 elements.vector_space(domain)
                 if expr.ufl_shape == (3,)
@@ -52,7 +65,8 @@ class SeriesWriter:
     def write(self, t: float) -> None:
         """Evaluate every field and append it at time ``t``."""
         for f, expr in self._functions:
-            f.interpolate(expr)
+            if expr is not None:
+                f.interpolate(expr)
             self._file.write_function(f, t)
 
     def close(self) -> None:

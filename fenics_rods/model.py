@@ -450,6 +450,16 @@ class FourFieldStatics:
             "twist": twist,
         }
 
+    def contact_moment(self) -> ufl.core.expr.Expr:
+        """m = EI d x d' + GJ psi' d: the bending moment EI kappa (kappa = d x d' = r' x r''/
+        |r'|^2, eq-ti-strains) and the psi-conjugate twisting moment (eq-ti-theo-1)."""
+        line = self.line
+        kappa = ufl.cross(line.r_s, line.r_ss) / ufl.dot(line.r_s, line.r_s)
+        moment = self.section.EI * kappa
+        if self.with_twist:
+            moment = moment + self.section.GJ * line.psi_s * kinematics.director(line.r_s)
+        return moment
+
     def nodal_arrays(self) -> dict[str, np.ndarray]:
         """Owned vertex values: arc length S, position r (n, 3), twist psi and director d."""
         nloc = self.space.dofmap.index_map.size_local

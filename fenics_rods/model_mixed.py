@@ -285,9 +285,10 @@ class MixedStatics(FourFieldStatics):
         """m = EI1 (K1 - K1_0) e1 + EI2 (K2 - K2_0) e2 + mu d, mu = GJ (tau - tau_0) the
         twisting moment (the multiplier of psi' = Omega.E3, eq-mix-el-cons).
 
-        The contact force n is not output: its shear part d x m'/|r'| differentiates the
-        cubic's curvature (first-order accurate) and the vertex axial strain carries the
-        reduced rule's controlled remainder times EA (measured: |n| up to 3.4 where n = 0).
+        The contact force n is recovered by the balance of forces instead
+        (:mod:`fenics_rods.resultants`): its shear part d x m'/|r'| differentiates the cubic's
+        curvature (first-order accurate) and the vertex axial strain carries the reduced
+        rule's controlled remainder times EA (measured: |n| up to 3.4 where n = 0).
         """
         st, ref, sec = self.strain, self.ref_strain, self.section
         k1, k2, tau = st.K1, st.K2, st.tau
@@ -296,6 +297,22 @@ class MixedStatics(FourFieldStatics):
         d = kinematics.director(self.line.r_s)
         e1, e2 = mixed.section_axes(d, self.carrier.a)
         return sec.EI1 * k1 * e1 + sec.EI2 * k2 * e2 + sec.GJ * tau * d
+
+    def multipliers(self) -> dict[str, ufl.core.expr.Expr]:
+        """mu and eta of eq-mixed-action, eliminated here (the director triad satisfies both
+        constraints by construction), recovered from the stationarity conditions:
+
+        mu = GJ (tau - tau_0) = m.d, the twisting moment (eq-mix-el-cons with no distributed
+        twisting load), and eta = mu (-K2, K1)/|r'| in the section basis, from
+        (Lambda eta) x d = mu d x d'/|r'| (eq-mix-el-proof9) with d' = -K1 e2 + K2 e1. The
+        output vector "eta" is (eta_1, eta_2, 0); Lambda eta x d is the multiplier part of the
+        shear force. Neither is the shear force itself (eq-mix-el-proof3).
+        """
+        st, ref = self.strain, self.ref_strain
+        tau = st.tau if ref is None else st.tau - ref.tau
+        mu = self.section.GJ * tau
+        stretch = kinematics.stretch(self.line.r_s)
+        return {"mu": mu, "eta": ufl.as_vector([-mu * st.K2 / stretch, mu * st.K1 / stretch, 0])}
 
     def nodal_arrays(self) -> dict[str, np.ndarray]:
         """As the four-field model's (psi = 0: not a field), with the section axis e1 (n, 3)."""

@@ -30,3 +30,10 @@ def section_axis(
     start = great_circle_rotation(d0_ref, d[0], 1.0) @ e1_ref
     bishop = double_reflection(r, d, start - np.dot(start, d[0]) * d[0])
     return np.array([rotation_matrix(d[i], psi[i]) @ bishop[i] for i in range(len(psi))])
+
+
+def recovered_axis(curve, nodal: dict[str, np.ndarray]) -> np.ndarray:
+    """e1 at the vertices of a gathered four-field solution (``nodal``: S-ordered r, d, psi),
+    starting from the reference curve's section frame at S = 0."""
+    frame0 = curve.frame(np.array([0.0]))[0]
+    return section_axis(nodal["r"], nodal["d"], nodal["psi"], frame0[:, 2], frame0[:, 0])

@@ -21,6 +21,7 @@ from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve
 from fenics_rods.meshes.interval import Orientation, RodMesh
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.model_mixed import MixedStatics
+from fenics_rods.resultants import Resultants
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
 from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
@@ -218,15 +219,19 @@ def run(
     static_options, modal_options = _split_options(scene.petsc_options)
     solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
+    resultants = Resultants(model) if scene.output.resultants else None
     writer = None
     if stage is not None and scene.output.xdmf:
-        writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"))
+        extra = resultants.functions if resultants is not None else None
+        writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"), extra)
         writer.write(0.0)
 
     def observe() -> dict:
         return {"tip": model.end_state("end")}
 
     def on_step(rec: StepRecord) -> None:
+        if resultants is not None:
+            resultants.update()
         if writer is not None:
             writer.write(rec.load_factor)
 
@@ -275,6 +280,9 @@ def run(
         "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
         "scene": scene.describe(),
     }
+    if resultants is not None:
+        resultants.update()
+        summary["resultants"] = resultants.at_ends()
     modal = None
     converged = result.converged
     if scene.analysis.type == "modal" and converged:
@@ -436,8 +444,7 @@ def _write_modes(
 
 def recovered_axis(model: FourFieldStatics, nodal: dict) -> np.ndarray:
     """e1 at the vertices after a four-field solve (fenics_rods.recovery; gathered arrays)."""
-    frame0 = model.rod.curve.frame(np.array([0.0]))[0]
-    return recovery.section_axis(nodal["r"], nodal["d"], nodal["psi"], frame0[:, 2], frame0[:, 0])
+    return recovery.recovered_axis(model.rod.curve, nodal)
 
 
 def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -> bool:

@@ -68,6 +68,10 @@ def run_mpi(
 
     def run(args: list[str], n: int = 2, timeout: float = 600) -> subprocess.CompletedProcess[str]:
         cmd = [mpirun, "-n", str(n), sys.executable, *map(str, args)]
+        # two MPI jobs at once on 2 cores slow each other ~10x: queue behind any other
+        flock = shutil.which("flock")
+        if flock is not None:
+            cmd = [flock, "/tmp/fenics_rods_mpi.lock", *cmd]
         return subprocess.run(
             cmd,
             cwd=REPO_ROOT,

@@ -49,6 +49,7 @@ CASES = {
                 {"type": "torque", "end": "end", "value": 0.4},
                 {"type": "distributed_force", "value": [1.0, 0.5, -0.2]},
             ],
+            output={"resultants": True},
         ),
         "reversed",
     ),
@@ -69,6 +70,7 @@ CASES["mixed"] = (
             "stiffness": {"EA": 1e4, "EI1": 1.0, "EI2": 2.5, "GJ": 0.7, "orientation": [0, 0, 1]},
         },
         analysis={"load_steps": 4},
+        output={"resultants": True},
     ),
     "alternate",
 )
@@ -112,6 +114,7 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "iterations": result.summary["newton_iterations"],
         "vertices": None if nodal is None else nodal["r"].tolist(),
         "omega": result.summary.get("modes", {}).get("omega"),
+        "resultants": result.summary.get("resultants"),
         "tip_history": [[r["tip_x"], r["tip_y"], r["tip_z"], r["total"]] for r in result.history]
         if "total" in (result.history or [{}])[0]
         else None,

@@ -33,6 +33,7 @@ FORBIDDEN = {
     "render": {"dolfinx", "fenics_rods.scene", "fenics_rods.runner"},
     "references": {"dolfinx", "ufl", "petsc4py"},
     "runner": {"fenics_rods.cli"},
+    "resultants": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
 }
 
 

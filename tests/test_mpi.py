@@ -36,6 +36,11 @@ def test_two_ranks_match_serial(parallel, name):
     assert diff <= 1e-10
     if serial["tip_history"] is not None:  # 100 time steps
         assert np.allclose(par["tip_history"], serial["tip_history"], rtol=0, atol=1e-9)
+    if serial["resultants"] is not None:  # n, m (mu, eta; e1, e2) at both ends
+        for end, fields in serial["resultants"].items():
+            for name, value in fields.items():
+                other = par["resultants"][end][name]
+                assert np.allclose(other, value, rtol=0, atol=1e-9), (end, name)
     if serial["omega"] is not None:  # a pre-stressed modal case
         # the pre-stressed states agree to ~1e-10 (Newton's step test), the frequencies to 1e-9
         assert np.allclose(par["omega"], serial["omega"], rtol=1e-9, atol=0)

@@ -134,6 +134,12 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
                 "bc",
                 f'the {bc.end} motion is used only with analysis.type = "dynamic"',
             )
+    if output.resultants and analysis.type == "dynamic":
+        raise SceneError(
+            "output.resultants",
+            "is for static and modal scenes (the contact force is recovered from the balance "
+            "of forces at equilibrium); remove it or set it to false for a dynamic scene",
+        )
     every_load = loads + initial.loads
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')

@@ -263,11 +263,14 @@ class Output:
         dir: output directory, or None for the caller's default.
         xdmf: whether to write XDMF files.
         png: whether to write pictures.
+        resultants: whether to recover the contact force n, the moment m (and the section
+            frame and the multipliers mu, eta) for output (static scenes).
     """
 
     dir: str | None
     xdmf: bool
     png: bool
+    resultants: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -434,5 +437,10 @@ class Scene:
                 "quadrature_degree": self.discretisation.quadrature_degree,
             },
             "solver": dict(self.solver_options),
-            "output": {"dir": self.output.dir, "xdmf": self.output.xdmf, "png": self.output.png},
+            "output": {
+                "dir": self.output.dir,
+                "xdmf": self.output.xdmf,
+                "png": self.output.png,
+                "resultants": self.output.resultants,
+            },
         }

@@ -134,7 +134,7 @@ _ANALYSIS_KEYS = (
     "principle",
 )
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
-_OUTPUT_KEYS = ("dir", "xdmf", "png")
+_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 
 
@@ -663,4 +663,5 @@ def _parse_output(value: object) -> Output:
         dir=directory,
         xdmf=_bool(table.get("xdmf", True), "output.xdmf"),
         png=_bool(table.get("png", True), "output.png"),
+        resultants=_bool(table.get("resultants", False), "output.resultants"),
     )
