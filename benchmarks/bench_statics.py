@@ -54,8 +54,18 @@ def error(case: str, tip: np.ndarray) -> float:
     return float(np.linalg.norm(tip)) / 1.0
 
 
-def measure(case: str, n: int, jit_options: dict | None = None, repeats: int = 3) -> dict:
-    scene = parse_scene(CASES[case](n))
+def measure(
+    case: str,
+    n: int,
+    jit_options: dict | None = None,
+    repeats: int = 3,
+    petsc: dict | None = None,
+) -> dict:
+    """Best of ``repeats`` solves of a case at n elements (``petsc``: its [solver] table)."""
+    data = CASES[case](n)
+    if petsc:
+        data["solver"] = dict(petsc)
+    scene = parse_scene(data)
     best = None
     for _ in range(repeats):
         model = build_model(scene)
@@ -70,6 +80,7 @@ def measure(case: str, n: int, jit_options: dict | None = None, repeats: int = 3
             "elements": n,
             "dofs": model.dofs,
             "converged": res.converged,
+            "message": res.message,
             "newton_iterations": res.newton_iterations,
             "solve_s": res.solve_time,
             "ms_per_iteration": 1e3 * res.solve_time / max(res.newton_iterations, 1),

@@ -1,4 +1,4 @@
-"""The ``fenics-rods`` command: argv, logging, and exceptions -> exit codes (0, 1, 2)."""
+"""The ``fenics-rods`` command (run, check, study): argv, logging, exceptions -> exit codes."""
 
 from __future__ import annotations
 
@@ -26,6 +26,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("-v", "--verbose", action="store_true", help="log every load step")
     check = sub.add_parser("check", help="validate a scene and print the model it would solve")
     check.add_argument("scene", help="scene file (TOML)")
+    study = sub.add_parser(
+        "study",
+        help="solve a scene over a grid (elements, dt, ...): errors against a reference, "
+        "observed orders, wall time and memory",
+    )
+    study.add_argument("scene", help="scene file (TOML)")
+    study.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=V1,V2,...",
+        help="values of a scene key (repeatable: the grid is the Cartesian product); KEY is "
+        "elements, dt, integrator, load_steps, quadrature_degree, axial, grading, principle, "
+        "rho_inf or a dotted scene path such as rod.stiffness.EA",
+    )
+    study.add_argument(
+        "--reference",
+        help='"analytic" (the scene\'s [reference] table), "finest" (the finest run, not '
+        "independent) or a saved run's folder or summary.json; default: analytic if the "
+        "scene has [reference], else finest",
+    )
+    study.add_argument("--out", help="output folder (default out/study-<scene name>)")
+    study.add_argument("-v", "--verbose", action="store_true", help="log every run")
     return parser
 
 
@@ -74,6 +97,59 @@ def _progress_bar(rank: int):
     return draw
 
 
+def _grid_progress(rank: int):
+    """A one-line progress bar over the grid (rank 0's runs; none off a terminal or under CI)."""
+    if rank != 0 or not sys.stderr.isatty() or os.environ.get("CI"):
+        return None
+
+    def draw(done: int, total: int, what: str) -> None:
+        bar = int(30 * done / total)
+        end = "\n" if done == total else ""
+        sys.stderr.write(
+            f"\r  [{'#' * bar}{'.' * (30 - bar)}] run {done}/{total}: {what:40.40}{end}"
+        )
+        sys.stderr.flush()
+
+    return draw
+
+
+def _study(args: argparse.Namespace, comm, say) -> int:
+    """fenics-rods study: the grid, its report, and the exit status."""
+    import shlex
+
+    from fenics_rods.errors import SceneError
+    from fenics_rods.study import run_study
+
+    words = ["fenics-rods", "study", args.scene]
+    words += [w for v in args.vary for w in ("--vary", v)]
+    words += ["--reference", args.reference] if args.reference else []
+    words += ["--out", args.out] if args.out else []
+    command = " ".join(shlex.quote(w) for w in words)
+    try:
+        result = run_study(
+            args.scene,
+            args.vary,
+            args.reference,
+            args.out,
+            comm,
+            progress=_grid_progress(comm.rank),
+            command=command,
+        )
+    except SceneError as err:
+        say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    failed = sum(not row["converged"] for row in result.rows)
+    say(result.accuracy)
+    for line in result.fitted:
+        say(f"fitted order {line[2:]}")
+    say(
+        f"study: {len(result.rows)} runs in {result.wall_time:.1f} s"
+        + (f", {failed} NOT converged" if failed else "")
+        + f"; reference: {result.reference}; results in {result.out_dir}/"
+    )
+    return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``fenics-rods``; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -85,6 +161,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     comm = MPI.COMM_WORLD
     _setup_logging(comm.rank, getattr(args, "verbose", False))
     say = print if comm.rank == 0 else (lambda *a, **k: None)
+    if args.command == "study":
+        return _study(args, comm, say)
     try:
         scene = load_scene(args.scene)
         if args.command == "check":

@@ -137,7 +137,7 @@ def _hermite(x: ufl.core.expr.Expr) -> tuple[tuple, tuple, tuple]:
 
 
 def _cell_jump(f: ufl.core.expr.Expr, domain: mesh.Mesh) -> ufl.core.expr.Expr:
-    """f_1 - f_0 over a cell for a P1 field f (exact: grad f is constant per cell)."""
+    """f_1 - f_0 over a cell for a P1 or DG1 field f (exact: grad f is constant per cell)."""
     jac = ufl.Jacobian(domain)
     return ufl.dot(ufl.grad(f), ufl.as_vector([jac[i, 0] for i in range(3)]))
 
@@ -184,7 +184,8 @@ def centreline(
             them (the interpolant is linear in u).
         layout: the nodal layout of ``u``.
         xi: reference coordinate from :func:`reference_coordinate`.
-        arclength: P1 field of the reference arc length S at the vertices.
+        arclength: the reference arc length S per cell (RodMesh.cell_arclength, DG1; a P1
+            field does as well on an open rod).
         basis: P1 field T of nodal slope bases (3 x 3; its first dim columns are used).
         frame: the constant 3 x dim matrix Q of the position coordinates.
         offset: the constant point o, r = o + Q rho.

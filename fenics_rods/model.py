@@ -11,7 +11,8 @@ from typing import Protocol
 
 import numpy as np
 import ufl
-from dolfinx import default_scalar_type, fem
+from dolfinx import default_scalar_type, fem, la
+from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
 from fenics_rods import elements, kinematics, materials
@@ -74,7 +75,7 @@ class FourFieldStatics:
         self.section = section
         self.load_specs = list(load_specs)
         self.line = elements.centreline(
-            self.u, self.layout, self.xi, rod.arclength, self.basis, self.frame, self.offset
+            self.u, self.layout, self.xi, rod.cell_arclength, self.basis, self.frame, self.offset
         )
         self.quadrature = quadrature
         self.energy_parts = four_field.energy_parts(self.line, section, domain, quadrature)
@@ -168,8 +169,54 @@ class FourFieldStatics:
         """
         offset = ufl.as_vector([0.0, 0.0, 0.0]) if linear else self.offset
         return elements.centreline(
-            nodal, self.layout, self.xi, self.rod.arclength, self.basis, self.frame, offset
+            nodal, self.layout, self.xi, self.rod.cell_arclength, self.basis, self.frame, offset
         )
+
+    def at_point(self, spec: LoadSpec, integrand: ufl.core.expr.Expr) -> ufl.Form:
+        """The integrand evaluated at the load's point: ds at an open rod's end; otherwise
+        (``spec.at``, or a closed rod, which has no boundary) a vertex rule weighted by the
+        P1 function 1/m_v at that vertex, m_v = int phi_v dx the vertex rule's weight, so that
+        the form is the integrand at the vertex exactly (P1-continuous integrands)."""
+        at = getattr(spec, "at", None)
+        if at is None and not self.rod.closed:
+            ds = ufl.Measure("ds", domain=self.rod.mesh, subdomain_data=self.rod.ends)
+            return integrand * ds(_TAGS[spec.end])
+        s = 0.0 if at is None else float(at)
+        if self.rod.closed:
+            s = s % self.rod.curve.length
+        if not hasattr(self, "_point_weights"):
+            self._point_weights: dict[float, fem.Function] = {}
+        if s not in self._point_weights:
+            self._point_weights[s] = self._point_weight(s)
+        dxv = ufl.Measure(
+            "dx",
+            domain=self.rod.mesh,
+            metadata={"quadrature_rule": "vertex", "quadrature_degree": 1},
+        )
+        return integrand * self._point_weights[s] * dxv
+
+    def _point_weight(self, s: float) -> fem.Function:
+        domain = self.rod.mesh
+        point = self.rod.curve.position(np.array([s]))[0]
+        tol = 1e-8 * max(self.rod.curve.length, 1.0)
+        verts = dmesh.locate_entities(
+            domain, 0, lambda y: np.linalg.norm(y - point[:, None], axis=0) < tol
+        )
+        space = self.rod.arclength.function_space
+        nodes = fem.locate_dofs_topological(space, 0, verts)
+        owned = int(np.sum(nodes < space.dofmap.index_map.size_local))
+        if self.rod.comm.allreduce(owned, op=MPI.SUM) != 1:
+            raise ValueError(f"no single mesh vertex at S = {s}")
+        dxv = ufl.Measure(
+            "dx", domain=domain, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1}
+        )
+        mass = fem.assemble_vector(fem.form(ufl.TestFunction(space) * dxv))
+        mass.scatter_reverse(la.InsertMode.add)
+        mass.scatter_forward()
+        weight = fem.Function(space, name="point")
+        weight.x.array[nodes] = 1.0 / mass.array[nodes]
+        weight.x.scatter_forward()
+        return weight
 
     def _external_work(
         self,
@@ -180,7 +227,6 @@ class FourFieldStatics:
     ) -> ufl.Form:
         domain = self.rod.mesh
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
-        ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
         line, lam = line or self.line, self.load_factor
         dr = ufl.derivative(line.r, self.u, v)
         dr_nodal = ufl.derivative(line.r_nodal, self.u, v)
@@ -192,12 +238,12 @@ class FourFieldStatics:
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
             assert value.ufl_shape == shape, (spec.type, spec.value)
             if spec.type == "force":
-                work += loads.force_work(lam * value, dr_nodal) * ds(_TAGS[spec.end])
+                work += self.at_point(spec, loads.force_work(lam * value, dr_nodal))
             elif spec.type == "moment":
                 w = loads.bending_moment_work(lam * value, line.r_s_nodal, dr_s_nodal)
-                work += w * ds(_TAGS[spec.end])
+                work += self.at_point(spec, w)
             elif spec.type == "torque":
-                work += loads.torque_work(lam * value, dpsi) * ds(_TAGS[spec.end])
+                work += self.at_point(spec, loads.torque_work(lam * value, dpsi))
             elif spec.type == "distributed_force":
                 work += loads.force_work(lam * value, dr) * line.jacobian * dx
             elif spec.type == "gravity":
@@ -366,7 +412,6 @@ class FourFieldStatics:
         dx = ufl.Measure(
             "dx", domain=domain, metadata={"quadrature_degree": self.quadrature.degree}
         )
-        ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
         x = ufl.SpatialCoordinate(domain)
         lam = self.load_factor
         work = fem.Constant(domain, default_scalar_type(0.0)) * dx
@@ -375,7 +420,7 @@ class FourFieldStatics:
                 continue
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
             if spec.type == "force":
-                work += lam * ufl.dot(value, self.line.r_nodal - x) * ds(_TAGS[spec.end])
+                work += self.at_point(spec, lam * ufl.dot(value, self.line.r_nodal - x))
                 continue
             if spec.type == "gravity":
                 value = fem.Constant(domain, default_scalar_type(self.mass_per_length)) * value
@@ -415,9 +460,13 @@ class FourFieldStatics:
         self._apply_targets(load_factor)
 
     # -- results -----------------------------------------------------------------------
+    def end_vertices(self, end: str) -> np.ndarray:
+        """Local vertices of an end; a closed rod's two ends are its seam (START)."""
+        return self.rod.end_vertices(START if self.rod.closed else _TAGS[end])
+
     def end_state(self, end: str = "end") -> dict:
         """Position, director and twist at an end vertex (the same on every rank)."""
-        blocks = elements.vertex_blocks(self.space, self.rod.end_vertices(_TAGS[end]))
+        blocks = elements.vertex_blocks(self.space, self.end_vertices(end))
         blocks = blocks[blocks < self.space.dofmap.index_map.size_local]
         bs, dim = self.layout.block_size, self.layout.dim
         vals = np.zeros(bs + 9 + 1)

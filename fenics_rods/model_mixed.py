@@ -16,11 +16,11 @@ from mpi4py import MPI
 from fenics_rods import elements, kinematics
 from fenics_rods.forms import four_field, kinetic, loads, mixed
 from fenics_rods.meshes.interval import RodMesh
-from fenics_rods.model import _TAGS, FourFieldStatics, LoadSpec
+from fenics_rods.model import FourFieldStatics, LoadSpec
 from fenics_rods.supports import Support
 
 #: Point loads the mixed model applies through the section rotation instead of psi.
-_ROTATIONAL = ("moment", "torque")
+_ROTATIONAL = ("moment", "torque", "distributed_torque")
 
 
 class MixedStatics(FourFieldStatics):
@@ -70,8 +70,14 @@ class MixedStatics(FourFieldStatics):
         domain = rod.mesh
         # the gauge multipliers make a saddle point: PETSc's own LU (no pivoting) meets zero
         # pivots there (measured), MUMPS pivots; its delayed pivots overran MUMPS's default
-        # workspace on the straight reference (INFOG(1) = -9, measured): 200 % more
-        self.solver_defaults = {"pc_factor_mat_solver_type": "mumps", "mat_mumps_icntl_14": 200}
+        # workspace on the straight reference (INFOG(1) = -9, measured): 200 % more. MUMPS
+        # orders the matrix itself ("external"): the serial default's RCM permutation, handed
+        # to MUMPS as a user ordering, failed its analysis on a closed ring (INFOG(1) = -4).
+        self.solver_defaults = {
+            "pc_factor_mat_solver_type": "mumps",
+            "pc_factor_mat_ordering_type": "external",
+            "mat_mumps_icntl_14": 200,
+        }
         # The Jacobian of the frame-based energy is ~3.4 MB of C: gcc -O2 takes ~70 s on it
         # (-O1 63 s), -O0 8 s for assembly ~3x slower (measured, 2-core Xeon). Compiling is
         # paid per form and machine, so fast compilation is the default.
@@ -84,7 +90,7 @@ class MixedStatics(FourFieldStatics):
         self.load_specs = list(load_specs)
         self.quadrature = quadrature
         self.line = self.line_of(self.u)
-        self.carrier = elements.frame_carrier(self.u, layout, self.xi, rod.arclength)
+        self.carrier = elements.frame_carrier(self.u, layout, self.xi, rod.cell_arclength)
         self.strain = mixed.strains(self.line, self.carrier)
         # the strains of the discretised stress-free shape (exactly an equilibrium)
         self.reference_state = fem.Function(self.space, name="reference")
@@ -93,7 +99,7 @@ class MixedStatics(FourFieldStatics):
         if self.shaped:
             ref_line = self.line_of(self.reference_state)
             ref_carrier = elements.frame_carrier(
-                self.reference_state, layout, self.xi, rod.arclength
+                self.reference_state, layout, self.xi, rod.cell_arclength
             )
             self.ref_strain = mixed.strains(ref_line, ref_carrier)
 
@@ -196,12 +202,12 @@ class MixedStatics(FourFieldStatics):
         "moment": M . delta theta at the end (dead, or follower with ``follower``);
         "torque": the psi-conjugate moment T delta psi(end), psi(end) - psi(other end) =
         +-int tau dS (psi is eliminated, eq-mix-el-cons), exact when the other end fixes the
-        twist.
+        twist; "distributed_torque" likewise, int t delta psi dS with psi measured from the
+        clamped end.
         """
         forces = [spec for spec in load_specs if spec.type not in _ROTATIONAL]
         work = super()._external_work(forces, v, degree, line)
         domain = self.rod.mesh
-        ds = ufl.Measure("ds", domain=domain, subdomain_data=self.rod.ends)
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
         frame = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
 
@@ -214,12 +220,25 @@ class MixedStatics(FourFieldStatics):
                 value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
                 follower = bool(getattr(spec, "follower", False))
                 term = mixed.moment_work(lam * value, frame, vary, follower)
-                work += term * ds(_TAGS[spec.end])
+                work += self.at_point(spec, term)
             elif spec.type == "torque":
                 value = fem.Constant(domain, default_scalar_type(spec.value))
                 sign = 1.0 if spec.end == "end" else -1.0
                 dtau = vary(self.strain.tau)
                 work += sign * loads.torque_work(lam * value, dtau) * self.line.jacobian * dx
+            elif spec.type == "distributed_torque":
+                # int t dpsi dS with dpsi(S) = int_0^S dtau (psi fixed at a clamped start) is,
+                # after swapping the integrals, int t (L - S) dtau dS; from a clamped end,
+                # dpsi(S) = -int_S^L dtau gives -int t S dtau dS
+                value = fem.Constant(domain, default_scalar_type(spec.value))
+                s = self.rod.arclength
+                start = self.supports.get("start")
+                if start is not None and start.type == "clamped":
+                    lever = self.rod.curve.length - s
+                else:
+                    lever = -s
+                dtau = vary(self.strain.tau)
+                work += loads.torque_work(lam * value, dtau) * lever * self.line.jacobian * dx
         return work
 
     # -- dynamics -----------------------------------------------------------------------------
@@ -246,7 +265,7 @@ class MixedStatics(FourFieldStatics):
     def end_state(self, end: str = "end") -> dict:
         """As the four-field model's, with the section frame (e1, e2) at the end."""
         state = super().end_state(end)
-        blocks = elements.vertex_blocks(self.space, self.rod.end_vertices(_TAGS[end]))
+        blocks = elements.vertex_blocks(self.space, self.end_vertices(end))
         blocks = blocks[blocks < self.space.dofmap.index_map.size_local]
         vals = np.zeros(4)
         if blocks.size:
@@ -306,7 +325,9 @@ class MixedStatics(FourFieldStatics):
         twisting load), and eta = mu (-K2, K1)/|r'| in the section basis, from
         (Lambda eta) x d = mu d x d'/|r'| (eq-mix-el-proof9) with d' = -K1 e2 + K2 e1. The
         output vector "eta" is (eta_1, eta_2, 0); Lambda eta x d is the multiplier part of the
-        shear force. Neither is the shear force itself (eq-mix-el-proof3).
+        shear force. Neither is the shear force itself (eq-mix-el-proof3). With a
+        psi-conjugate distributed torque t, eq-mix-el-cons gives mu' = (dU/dtau)' + t instead:
+        the output is then the elastic twisting moment GJ (tau - tau_0), not the paper's mu.
         """
         st, ref = self.strain, self.ref_strain
         tau = st.tau if ref is None else st.tau - ref.tau

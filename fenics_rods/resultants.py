@@ -87,7 +87,8 @@ class Resultants:
         lam = float(model.load_factor.value)
         if model.rod.comm.rank == 0:  # the point loads, once
             for spec in model.load_specs:
-                if spec.type == "force" and spec.end == "start":
+                at_start = spec.end == "start" or (getattr(spec, "at", None) or 1.0) == 0.0
+                if spec.type == "force" and at_start:
                     local += lam * np.asarray(spec.value, dtype=float)
         return model.rod.comm.allreduce(local, op=MPI.SUM)
 
@@ -106,6 +107,12 @@ class Resultants:
         model = self.model
         s = model.rod.arclength.x.array
         n = -self._start_force()[None, :] - s[:, None] * self._distributed()[None, :]
+        lam = float(model.load_factor.value)
+        tol = 1e-9 * model.rod.curve.length
+        for spec in model.load_specs:  # point forces inside the rod: n jumps there
+            if spec.type == "force" and getattr(spec, "at", None) is not None:
+                beyond = (s > spec.at + tol)[:, None]
+                n -= beyond * lam * np.asarray(spec.value, dtype=float)[None, :]
         self.functions["contact_force"].x.array[:] = n.ravel()
         for name, expr in self._exprs.items():
             self.functions[name].interpolate(expr)

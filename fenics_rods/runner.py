@@ -17,7 +17,7 @@ from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
-from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve
+from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve, Ring
 from fenics_rods.meshes.interval import Orientation, RodMesh
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.model_mixed import MixedStatics
@@ -97,6 +97,11 @@ def build_curve(scene: Scene):
     origin = np.array(rod.origin)
     if shape.kind == "arc":
         return Arc(shape.radius, shape.angle, origin, np.array(rod.direction), shape.normal)
+    if shape.kind == "ring":  # the closed arc from rod.origin along rod.direction
+        normal = np.array(shape.normal)
+        inward = np.cross(normal, np.array(rod.direction))
+        inward /= np.linalg.norm(inward)
+        return Ring(shape.radius, origin + shape.radius * inward, normal, -inward)
     if shape.kind == "curve":
         return PolylineCurve.from_file(shape.file)
     if shape.kind == "helix":
@@ -127,7 +132,7 @@ def build_mesh(scene: Scene, comm: MPI.Comm, orientation: Orientation = "forward
     rod = scene.rod
     curve = build_curve(scene)
     s = graded_parameters(curve.length, rod.elements, rod.grading)
-    return create_rod_mesh(comm, curve, s, orientation)
+    return create_rod_mesh(comm, curve, s, orientation, closed=rod.shape.kind == "ring")
 
 
 def build_model(
@@ -184,6 +189,8 @@ class RunResult:
     summary: dict
     history: list[dict] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
+    #: wall time of building the mesh and model (before the solver compiles its forms) [s]
+    build_time: float = 0.0
 
 
 def _tip_row(rec: StepRecord) -> dict:
@@ -214,8 +221,11 @@ def run(
     """
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
+    build_time = time.perf_counter() - t_start
     if scene.analysis.type == "dynamic":
-        return _run_dynamic(scene, model, out_dir, comm, t_start, progress)
+        outcome = _run_dynamic(scene, model, out_dir, comm, t_start, progress)
+        outcome.build_time = build_time
+        return outcome
     static_options, modal_options = _split_options(scene.petsc_options)
     solver = StaticSolver(model, static_options)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
@@ -313,7 +323,7 @@ def run(
             else []
         )
         files = {n: out / n for n in names}
-    return RunResult(converged, model, result, summary, history, files)
+    return RunResult(converged, model, result, summary, history, files, build_time)
 
 
 def _run_dynamic(
@@ -458,6 +468,10 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
         axis = nodal.get("e1")
         if axis is None and twist is not None:  # the decoupled path: Lambda from (r, psi)
             axis = recovered_axis(model, nodal)
+        if model.rod.closed:  # close the loop: the seam vertex again at S = L
+            nodal = {k: np.concatenate([v, v[:1]]) for k, v in nodal.items()}
+            reference = np.concatenate([reference, reference[:1]])
+            axis = None if axis is None else np.concatenate([axis, axis[:1]])
         try:
             from fenics_rods.render import render_rod
 

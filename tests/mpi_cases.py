@@ -76,6 +76,23 @@ CASES["mixed"] = (
 )
 
 
+# a closed ring (periodic mesh across the process boundary), pushed at its far point
+CASES["ring"] = (
+    {
+        "rod": {
+            "shape": "ring",
+            "radius": 1.0,
+            "elements": 24,
+            "stiffness": {"EA": 1e4, "EI1": 1.0, "EI2": 1.5, "GJ": 0.7},
+        },
+        "bc": [{"end": "start", "type": "clamped"}],
+        "load": [{"type": "force", "at": math.pi, "value": [0.0, -0.3, 0.2]}],
+        "analysis": {"load_steps": 2},
+    },
+    "alternate",
+)
+
+
 CASES["modes"] = (
     cantilever(
         48,

@@ -11,6 +11,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "fenics_rods"
 FORBIDDEN = {
     "scene": {"dolfinx", "petsc4py", "ufl", "fenics_rods.runner", "fenics_rods.model"},
     "meshes.curves": {"dolfinx", "petsc4py", "ufl"},
+    "meshes.parametric": {"dolfinx", "petsc4py", "ufl", "gmsh"},
+    "meshes.gmsh_curve": {"dolfinx", "petsc4py", "ufl"},  # gmsh only inside a function
     "kinematics": {"dolfinx", "petsc4py"},
     "materials": {"dolfinx", "petsc4py"},
     "forms": {"petsc4py", "fenics_rods.scene", "fenics_rods.runner", "fenics_rods.model"},

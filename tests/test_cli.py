@@ -116,7 +116,8 @@ def test_bad_input_exits_2_and_touches_nothing(tmp_path, case):
 def test_not_converged_exits_1_and_says_so(tmp_path):
     scene = tmp_path / "hard.toml"
     text = DEMO.read_text().replace("value = [0.0, 5.0, 0.0]", "value = [0.0, 50.0, 0.0]")
-    scene.write_text(text + "max_step_cuts = 0\n[solver]\nsnes_max_it = 2\n")
+    text = text.replace("load_steps = 1\n", "load_steps = 1\nmax_step_cuts = 0\n")
+    scene.write_text(text + "[solver]\nsnes_max_it = 2\n")
     out = tmp_path / "hard"
     proc = cli("run", str(scene), "--out", str(out))
     assert proc.returncode == 1

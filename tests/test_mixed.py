@@ -63,6 +63,14 @@ CASES = {
         analysis={"load_steps": 2},
         tol=1e-9,
     ),
+    "3D force and distributed torque": dict(
+        loads=[
+            {"type": "force", "end": "end", "value": [0.0, 0.5, 0.8]},
+            {"type": "distributed_torque", "value": 1.2},
+        ],
+        analysis={"load_steps": 2},
+        tol=1e-9,
+    ),
 }
 
 
@@ -141,13 +149,9 @@ def test_helix_converges_at_third_order() -> None:
     assert orders[-1] > 2.7 and orders[0] > 2.0
 
 
-@pytest.mark.parametrize("axis", [1, 2])
-def test_anisotropic_strip_rolls_into_a_circle_of_radius_EI_over_M(axis: int) -> None:
-    """A strip with EI1 = 1, EI2 = 5 bent about e1 or e2: the circle of radius EI_i/M."""
-    ei = {1: 1.0, 2: 5.0}[axis]
-    # e1 = orientation = e_y, e2 = d x e1 = e_z for a rod along e_x
-    direction = {1: [0.0, 1.0, 0.0], 2: [0.0, 0.0, 1.0]}[axis]
-    moment = math.pi * ei  # half a circle: radius ei/M = 1/pi
+def rolled_strip(direction: list[float], moment: float, load_steps: int) -> dict:
+    """A strip EI1 = 1, EI2 = 5 along e_x (e1 = e_y, e2 = e_z) under an end moment of size
+    ``moment`` along ``direction``, 64 elements."""
     data = cantilever(
         64, loads=[{"type": "moment", "end": "end", "value": [moment * c for c in direction]}]
     )
@@ -158,7 +162,17 @@ def test_anisotropic_strip_rolls_into_a_circle_of_radius_EI_over_M(axis: int) ->
         "GJ": 0.7,
         "orientation": [0.0, 1.0, 0.0],
     }
-    data["analysis"] = {"load_steps": 2}
+    data["analysis"] = {"load_steps": load_steps}
+    return data
+
+
+@pytest.mark.parametrize("axis", [1, 2])
+def test_anisotropic_strip_rolls_into_a_circle_of_radius_EI_over_M(axis: int) -> None:
+    """A strip with EI1 = 1, EI2 = 5 bent about e1 or e2: the circle of radius EI_i/M."""
+    ei = {1: 1.0, 2: 5.0}[axis]
+    direction = {1: [0.0, 1.0, 0.0], 2: [0.0, 0.0, 1.0]}[axis]
+    moment = math.pi * ei  # half a circle: radius ei/M = 1/pi
+    data = rolled_strip(direction, moment, load_steps=2)
     result = solve(data)
     assert result.summary["model"]["principle"] == "mixed"
     nodes = result.model.nodal_arrays()
@@ -483,3 +497,29 @@ def test_decoupled_path_recovers_the_section_frame() -> None:
         gap = np.abs(e1 - mixed_nodal["e1"]).max()
         print(f"recovered e1 vs mixed e1: max gap {gap:.1e}")
         assert gap < 1e-5
+
+
+@pytest.mark.parametrize("axis", [1, 2])
+def test_two_circle_rollup_of_an_anisotropic_strip_keeps_newtons_quadratic_rate(axis: int):
+    """EI1 = 1, EI2 = 5, end moment 4 pi EI_i / L about e1 or e2 in 16 load steps: the strip
+    closes into two circles, and every accepted load step ends quadratically: once the update
+    is below 1e-2 and until round-off (1e-10), ||du_k+1|| <= C ||du_k||^2 with one modest C
+    (an inconsistent Jacobian would show a linear rate there)."""
+    ei = {1: 1.0, 2: 5.0}[axis]
+    direction = {1: [0.0, 1.0, 0.0], 2: [0.0, 0.0, 1.0]}[axis]
+    moment = 4 * math.pi * ei
+    data = rolled_strip(direction, moment, load_steps=16)
+    result = solve(data)
+    assert np.linalg.norm(tip(result)) < 1e-5  # two full circles: back at the clamp
+    worst, pairs = 0.0, 0
+    for rec in result.static.steps:
+        du = rec.updates
+        assert len(du) == rec.iterations
+        terminal = [
+            du[k + 1] / du[k] ** 2 for k in range(len(du) - 1) if du[k] < 1e-2 and du[k + 1] > 1e-10
+        ]
+        pairs += len(terminal)
+        worst = max([worst, *terminal])
+    print(f"axis {axis}: {len(result.static.steps)} steps, worst C = {worst:.1e} ({pairs} pairs)")
+    assert pairs >= len(result.static.steps) // 2  # a step may stop right after 1e-2
+    assert worst < 1e3

@@ -115,6 +115,30 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("ni,ni->n", a, b)
 
 
+def carried_frame(
+    t: np.ndarray, dt: np.ndarray, g: np.ndarray, dg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The frame [e1 | e2 | t] with e1 = the part of a carrier g normal to the tangent t,
+    normalised, and its S-derivative from t' and g' (shapes (n, 3, 3))."""
+    tg = _dot(t, g)[:, None]
+    w = g - tg * t
+    dw = dg - (_dot(dt, g) + _dot(t, dg))[:, None] * t - tg * dt
+    norm = np.linalg.norm(w, axis=1)[:, None]
+    e1 = w / norm
+    de1 = (dw - _dot(e1, dw)[:, None] * e1) / norm
+    e2 = np.cross(t, e1)
+    de2 = np.cross(dt, e1) + np.cross(t, de1)
+    return _columns(e1, e2, t), _columns(de1, de2, dt)
+
+
+def frame_curvature(f: np.ndarray, df: np.ndarray) -> np.ndarray:
+    """K = axial(F^T F'), shape (n, 3): the curvature vector in the frame F."""
+    w = np.einsum("nji,njk->nik", f, df)  # F^T F'
+    return 0.5 * np.column_stack(
+        [w[:, 2, 1] - w[:, 1, 2], w[:, 0, 2] - w[:, 2, 0], w[:, 1, 0] - w[:, 0, 1]]
+    )
+
+
 # -- straight ------------------------------------------------------------------------------------
 
 
@@ -511,8 +535,14 @@ class PolylineCurve:
         return cls(np.asarray(points, dtype=np.float64), bc_type, normal, frame_resolution)
 
     @classmethod
-    def from_file(cls, path: str, **kwargs) -> PolylineCurve:
-        """The spline through the points of a text file (``numpy.loadtxt``, 3 columns)."""
+    def from_file(cls, path: str, **kwargs) -> ReferenceCurve:
+        """The centreline of a file: a gmsh geometry (.geo, .brep, .step, .stp), read by
+        :func:`fenics_rods.meshes.gmsh_curve.read_gmsh_curve` (exact, not a spline), or else
+        the spline through the points of a text file (``numpy.loadtxt``, 3 columns)."""
+        from fenics_rods.meshes import gmsh_curve  # imports curves: not at the top
+
+        if str(path).lower().endswith(gmsh_curve.GEOMETRY_SUFFIXES):
+            return gmsh_curve.read_gmsh_curve(path, **kwargs)
         return cls.from_points(np.loadtxt(path, ndmin=2), **kwargs)
 
     def __repr__(self) -> str:
@@ -611,15 +641,7 @@ class PolylineCurve:
         s = _arc_lengths(s)
         t, dt = self._tangent_and_derivative(s)
         g, dg = self._g(s), self._dg(s)
-        tg = _dot(t, g)[:, None]
-        w = g - tg * t
-        dw = dg - (_dot(dt, g) + _dot(t, dg))[:, None] * t - tg * dt
-        norm = np.linalg.norm(w, axis=1)[:, None]
-        e1 = w / norm
-        de1 = (dw - _dot(e1, dw)[:, None] * e1) / norm
-        e2 = np.cross(t, e1)
-        de2 = np.cross(dt, e1) + np.cross(t, de1)
-        return _columns(e1, e2, t), _columns(de1, de2, dt)
+        return carried_frame(t, dt, g, dg)
 
     def frame(self, s: np.ndarray) -> np.ndarray:
         """Rotation-minimising [e1 | e2 | e3](S), shape (n, 3, 3)."""
@@ -627,8 +649,4 @@ class PolylineCurve:
 
     def curvature(self, s: np.ndarray) -> np.ndarray:
         """K0 = axial(F^T F') of :meth:`frame`, shape (n, 3)."""
-        f, df = self._frame_and_derivative(s)
-        w = np.einsum("nji,njk->nik", f, df)  # F^T F'
-        return 0.5 * np.column_stack(
-            [w[:, 2, 1] - w[:, 1, 2], w[:, 0, 2] - w[:, 2, 0], w[:, 1, 0] - w[:, 0, 1]]
-        )
+        return frame_curvature(*self._frame_and_derivative(s))

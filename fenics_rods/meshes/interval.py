@@ -37,8 +37,11 @@ class RodMesh:
         mesh: the DOLFINx mesh, gdim 3, vertices on the reference centreline.
         curve: the reference centreline.
         arclength: P1 field of the reference arc length S.
-        ends: vertex (facet) tags, START and END.
+        ends: vertex (facet) tags, START and END (a closed rod: START only, at the seam).
         end_points: the reference positions of the two ends, shape (2, 3).
+        cell_arclength: DG1 field of S per cell, continuous along open rods and jumping
+            from L to 0 at a closed rod's seam, so that S_1 - S_0 is every cell's length.
+        closed: whether the rod is a closed loop (its last vertex is its first).
     """
 
     mesh: mesh.Mesh
@@ -46,6 +49,8 @@ class RodMesh:
     arclength: fem.Function
     ends: mesh.MeshTags
     end_points: np.ndarray
+    cell_arclength: fem.Function
+    closed: bool = False
 
     @property
     def comm(self) -> MPI.Comm:
@@ -61,6 +66,7 @@ def create_rod_mesh(
     curve: Curve,
     s_vertices: np.ndarray,
     orientation: Orientation = "forward",
+    closed: bool = False,
 ) -> RodMesh:
     """Build the mesh with vertices r0(S_i) and shared-facet ghosting.
 
@@ -74,12 +80,18 @@ def create_rod_mesh(
         s_vertices: increasing vertex arc lengths, S_0 = 0 and S_N = length.
         orientation: "forward" cells [i, i+1], "reversed" [i+1, i], "alternate" flips every
             other cell (tests of orientation independence).
+        closed: the curve is a closed loop (r0(L) = r0(0)): the last cell ends at vertex 0,
+            so position, slope and section axis are continuous across the seam (a periodic
+            rod without constraint equations).
     """
     s_vertices = np.asarray(s_vertices, dtype=np.float64)
     n = s_vertices.size - 1
+    if closed and n < 3:
+        raise ValueError("a closed rod needs at least 3 elements")
+    n_vertices = n if closed else n + 1
     if comm.rank == 0:
-        x = curve.position(s_vertices)
-        cells = np.column_stack([np.arange(n), np.arange(1, n + 1)]).astype(np.int64)
+        x = curve.position(s_vertices[:n_vertices])
+        cells = np.column_stack([np.arange(n), np.arange(1, n + 1) % n_vertices]).astype(np.int64)
         if orientation == "reversed":
             cells = cells[:, ::-1].copy()
         elif orientation == "alternate":
@@ -102,10 +114,23 @@ def create_rod_mesh(
     arclength.x.array[v_dofs.ravel()] = s_node[g_dofs.ravel()]
     arclength.x.scatter_forward()
 
+    # S per cell (DG1, in each cell's local vertex order); at a closed rod's seam the vertex
+    # at S = 0 is S = L for the cell that ends there.
+    cell_arclength = fem.Function(
+        fem.functionspace(domain, basix.ufl.element("DG", domain.basix_cell(), 1)), name="S_cell"
+    )
+    ends_s = s_node[g_dofs]  # (cells, 2)
+    if closed:
+        low = np.argmin(ends_s, axis=1)
+        wraps = np.abs(ends_s[:, 1] - ends_s[:, 0]) > 0.5 * curve.length
+        ends_s[wraps, low[wraps]] += curve.length
+    cell_arclength.x.array[cell_arclength.function_space.dofmap.list.ravel()] = ends_s.ravel()
+
     end_points = curve.position(np.array([0.0, curve.length]))
     tol = 1e-10 * max(curve.length, 1.0)
     found = []
-    for tag, p in ((START, end_points[0]), (END, end_points[1])):
+    tagged = ((START, end_points[0]),) if closed else ((START, end_points[0]), (END, end_points[1]))
+    for tag, p in tagged:
         verts = mesh.locate_entities(
             domain, 0, lambda y, p=p: np.linalg.norm(y - p[:, None], axis=0) < tol
         )
@@ -114,4 +139,4 @@ def create_rod_mesh(
     tags = np.concatenate([f[1] for f in found])
     order = np.argsort(verts)
     ends = mesh.meshtags(domain, 0, verts[order], tags[order])
-    return RodMesh(domain, curve, arclength, ends, end_points)
+    return RodMesh(domain, curve, arclength, ends, end_points, cell_arclength, closed)

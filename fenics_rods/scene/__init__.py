@@ -14,11 +14,13 @@ from fenics_rods.scene.checks import (
     _check_inertia,
     _check_mass,
     _check_planar_effect,
+    _check_points,
     _check_supports,
     _check_torsion,
     _rigid_motion_allowed,
 )
 from fenics_rods.scene.principle import choose_principle
+from fenics_rods.scene.reference import ReferenceSpec, check_reference, parse_reference
 from fenics_rods.scene.schema import (
     BC,
     Analysis,
@@ -58,6 +60,7 @@ __all__ = [
     "Initial",
     "Load",
     "Output",
+    "ReferenceSpec",
     "Rod",
     "Scene",
     "SolverValue",
@@ -127,6 +130,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     discretisation = _parse_discretisation(data.get("discretisation", {}))
     solver_options = _parse_solver(data.get("solver", {}))
     output = _parse_output(data.get("output", {}))
+    reference = parse_reference(data.get("reference"))
 
     for bc in bcs:
         if bc.motion is not None and analysis.type != "dynamic":
@@ -141,6 +145,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             "of forces at equilibrium); remove it or set it to false for a dynamic scene",
         )
     every_load = loads + initial.loads
+    _check_points(rod, bcs, every_load, output.resultants)
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
     raw_analysis = data.get("analysis", {})
@@ -157,7 +162,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         _check_planar_effect(rod, bcs, every_load, effects)
     _check_inertia(rod, effects, analysis, torsion)
 
-    return Scene(
+    scene = Scene(
         rod=rod,
         bcs=bcs,
         loads=loads,
@@ -170,4 +175,8 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         initial=initial,
         principle=principle,
         principle_reason=principle_reason,
+        reference=reference,
     )
+    if reference is not None:
+        check_reference(reference, scene)
+    return scene

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from fenics_rods.errors import SceneError
 from fenics_rods.scene.schema import (
     BC,
@@ -238,3 +240,47 @@ def _planar_obstacle(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tupl
         if bc.direction is not None and abs(_dot(bc.direction, normal)) > PLANAR_TOL:
             return key, f"the {bc.end} bc direction {_show(bc.direction)} is not normal to {what}"
     return None
+
+
+def _check_points(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], resultants: bool) -> None:
+    """Point loads at = S sit on a vertex; a closed ring has one end, "start" (its seam)."""
+    from fenics_rods.meshes.curves import graded_parameters
+
+    vertices = graded_parameters(rod.length, rod.elements, rod.grading)
+    tol = 1e-9 * rod.length
+    for k, load in enumerate(loads):
+        if load.at is None:
+            continue
+        if load.at > rod.length + tol:
+            raise SceneError(
+                f"load[{k}].at", f"must be an arc length in [0, {rod.length:g}], got {load.at:g}"
+            )
+        gap = float(np.min(np.abs(vertices - load.at)))
+        if gap > tol:
+            nearest = float(vertices[np.argmin(np.abs(vertices - load.at))])
+            raise SceneError(
+                f"load[{k}].at",
+                f"must be the arc length of a mesh vertex (the nearest is S = {nearest:.12g}); "
+                "choose rod.elements (and grading) so that a vertex lies there",
+            )
+    if rod.shape.kind != "ring":
+        return
+    closed = 'rod.shape = "ring" is closed: its one end is "start", the seam at rod.origin'
+    if any(bc.end == "end" and bc.type != "free" for bc in bcs):
+        raise SceneError("bc", f'{closed}; support it with end = "start"')
+    for k, load in enumerate(loads):
+        if load.end == "end":
+            raise SceneError(f"load[{k}].end", f'{closed}; use end = "start" or at = S')
+        if load.type in ("torque", "distributed_torque"):
+            raise SceneError(
+                f"load[{k}].type",
+                f"a psi-conjugate {load.type} needs an open rod; on a ring use a moment",
+            )
+    if resultants:
+        raise SceneError(
+            "output.resultants",
+            "is not available for a closed ring yet (its contact force at the seam is not "
+            "determined by the balance of one piece); remove it",
+        )
+    if rod.elements < 3:
+        raise SceneError("rod.elements", "a closed ring needs at least 3 elements")

@@ -110,12 +110,6 @@ def _check_mixed(
         )
     if effects.planar is True:
         raise SceneError("effects.planar", f"must not be true: {why}, which is solved in 3D")
-    for k, load in enumerate(loads):
-        if load.type == "distributed_torque":
-            raise SceneError(
-                f"load[{k}].type",
-                f'"distributed_torque" is not available with the mixed principle ({why})',
-            )
     if effects.inertia == "rotary+spin":
         raise SceneError(
             "effects.inertia",

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from fenics_rods.scene.reference import ReferenceSpec
 from fenics_rods.scene.values import SolverValue, Vec3, _listed
 
 ENDS = ("start", "end")
@@ -21,7 +22,7 @@ INTEGRATORS = ("energy", "alpha")
 INITIAL_STATES = ("reference", "static")
 INERTIA = ("auto", "translational", "rotary", "rotary+spin")
 PRINCIPLES = ("auto", "four-field", "mixed")
-ROD_SHAPES = ("straight", "arc", "helix", "curve")
+ROD_SHAPES = ("straight", "arc", "ring", "helix", "curve")
 HANDEDNESS = ("right", "left")
 QUADRATURE_DEGREES = (2, 30)
 #: 3 Gauss points per cell: as accurate as 5 on the elastica and the roll-up (measured), and
@@ -68,7 +69,8 @@ class Shape:
 
     Attributes:
         kind: "straight", "arc" (circular, from rod.origin along rod.direction, turning about
-            ``normal``) or "helix" (starting at rod.origin, about ``axis``).
+            ``normal``), "ring" (the closed circle of that arc), "helix" (starting at
+            rod.origin, about ``axis``) or "curve".
         radius: arc or helix radius.
         angle: arc angle [rad] (given in degrees in the scene).
         normal: arc plane normal.
@@ -76,8 +78,9 @@ class Shape:
         turns: helix turns.
         handedness: "right" or "left".
         axis: helix axis.
-        file: "curve": a text file of 3D points (3 columns), interpolated by a C2 cubic spline
-            and resampled by arc length (the section frame is rotation-minimising).
+        file: "curve": a text file of 3D points (3 columns), interpolated by a C2 cubic
+            spline, or a gmsh geometry (.geo, .brep, .step/.stp) sampled exactly; either is
+            resampled by arc length (the section frame is rotation-minimising).
         length: the arc length of a "curve" (computed when the scene is read).
     """
 
@@ -163,17 +166,21 @@ class Load:
     Attributes:
         type: one of "force", "moment", "torque", "distributed_force",
             "distributed_torque", "gravity".
-        end: "start" or "end" for point loads, None for distributed loads and gravity.
+        end: "start" or "end" for point loads at an end, None for distributed loads, gravity
+            and point loads at an interior vertex.
         value: 3-vector (force, moment, distributed_force, gravity acceleration) or a
             number (torque, distributed_torque).
         follower: for a moment: whether it turns with the section (value in the section
             frame (e1, e2, d) at the end) instead of keeping its direction in space.
+        at: a point force or moment at the vertex at this reference arc length S (instead of
+            at an end).
     """
 
     type: str
     end: str | None
     value: Vec3 | float
     follower: bool = False
+    at: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -301,6 +308,8 @@ class Scene:
     initial: Initial = Initial()
     principle: str = "four-field"
     principle_reason: str = ""
+    #: the [reference] table (a closed form for `fenics-rods study`; `run` ignores it)
+    reference: ReferenceSpec | None = None
 
     @property
     def torsion_active(self) -> bool:
@@ -416,7 +425,9 @@ class Scene:
                 for bc in self.bcs
             ],
             "loads": [
-                {"type": ld.type, "end": ld.end, "value": _listed(ld.value)} for ld in self.loads
+                {"type": ld.type, "end": ld.end, "value": _listed(ld.value)}
+                | ({"at": ld.at} if ld.at is not None else {})
+                for ld in self.loads
             ],
             "effects": {
                 "torsion": self.effects.torsion,

@@ -68,6 +68,7 @@ _TOP_KEYS = (
     "discretisation",
     "solver",
     "output",
+    "reference",  # read by fenics_rods.scene.reference (used by `fenics-rods study`)
 )
 _INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude")
 _ROD_KEYS = (
@@ -95,6 +96,7 @@ _ROD_KEYS = (
 _SHAPE_KEYS = {
     "straight": ("length", "direction"),
     "arc": ("radius", "angle", "normal", "direction"),
+    "ring": ("radius", "normal", "direction"),
     "helix": ("radius", "pitch", "turns", "handedness", "axis"),
     "curve": ("file",),
 }
@@ -118,7 +120,7 @@ _BC_TARGETS = {
     "rotation": (("clamped",), "has a prescribed rotation"),
     "motion": (("clamped", "pinned"), "can be shaken"),
 }
-_LOAD_KEYS = ("type", "end", "value", "follower")
+_LOAD_KEYS = ("type", "end", "value", "at", "follower")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _ANALYSIS_KEYS = (
@@ -147,7 +149,7 @@ def _parse_rod(value: object) -> Rod:
     shape = _parse_shape(rod)
     if shape.kind == "straight":
         length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
-    elif shape.kind == "arc":
+    elif shape.kind in ("arc", "ring"):
         length = shape.radius * shape.angle
     elif shape.kind == "curve":
         length = shape.length
@@ -273,6 +275,9 @@ def _parse_shape(rod: dict) -> Shape:
     if kind == "curve":
         return _parse_curve_file(rod)
     radius = _real(_required(rod, "radius", "rod", _POSITIVE), "rod.radius", _POSITIVE, _pos)
+    if kind == "ring":  # the closed arc: from rod.origin along rod.direction, about normal
+        normal = _direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
+        return Shape(kind=kind, radius=radius, angle=2 * math.pi, normal=normal)
     if kind == "arc":
         degrees = _real(
             _required(rod, "angle", "rod", "an angle in degrees in (0, 360]"),
@@ -295,19 +300,31 @@ def _parse_shape(rod: dict) -> Shape:
 
 
 def _parse_curve_file(rod: dict) -> Shape:
-    """rod.file: a readable text file of at least 4 distinct 3D points (3 columns)."""
-    name = _required(rod, "file", "rod", "the path of a text file of 3D points")
+    """rod.file: a gmsh geometry file (.geo, .brep, .step, .stp) whose free curves form one open
+    path with a continuous tangent (fenics_rods.meshes.gmsh_curve), or else a readable text
+    file of at least 4 distinct 3D points (3 columns). The file is read here, so that a bad one
+    is reported before any mesh is built (and the length is known)."""
+    from fenics_rods.meshes.gmsh_curve import GEOMETRY_SUFFIXES  # no gmsh import
+
+    allowed = (
+        "a gmsh geometry file (" + ", ".join(GEOMETRY_SUFFIXES) + ") of one open curve or "
+        "curves joined end to end, or a text file of at least 4 distinct 3D points (3 columns)"
+    )
+    name = _required(rod, "file", "rod", f"the path of {allowed}")
     if not isinstance(name, str):
         raise SceneError("rod.file", f"must be a path (a string), got {_show(name)}")
     try:
-        points = np.loadtxt(name, ndmin=2)
-        if points.shape[1] != 3 or points.shape[0] < 4:
-            raise ValueError(f"{points.shape[0]} rows of {points.shape[1]} columns")
-        curve = PolylineCurve.from_points(points)
+        if name.lower().endswith(GEOMETRY_SUFFIXES):
+            curve = PolylineCurve.from_file(name)
+        else:
+            points = np.loadtxt(name, ndmin=2)
+            if points.shape[1] != 3 or points.shape[0] < 4:
+                raise ValueError(f"{points.shape[0]} rows of {points.shape[1]} columns")
+            curve = PolylineCurve.from_points(points)
+    except ImportError as err:
+        raise SceneError("rod.file", f"{name!r}: {err}") from None
     except (OSError, ValueError) as err:
-        raise SceneError(
-            "rod.file", f"must name a text file of at least 4 distinct 3D points: {err}"
-        ) from None
+        raise SceneError("rod.file", f"must name {allowed}: {err}") from None
     return Shape(kind="curve", file=name, length=float(curve.length))
 
 
@@ -514,10 +531,20 @@ def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
         table = _table(raw, key)
         _check_keys(table, key, _LOAD_KEYS)
         kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES)
-        end = None
-        if kind in POINT_LOADS:
+        end = at = None
+        if "at" in table:
+            if kind not in ("force", "moment"):
+                raise SceneError(
+                    f"{key}.at", f"is allowed only for a force or a moment, not for a {kind}"
+                )
+            if "end" in table:
+                raise SceneError(f"{key}.at", "give either end or at (an arc length), not both")
+            at = _real(table["at"], f"{key}.at", "an arc length S >= 0", lambda x: x >= 0)
+        elif kind in POINT_LOADS:
             end = _choice(
-                _required(table, "end", key, f"one of {ends} for a {kind}"), f"{key}.end", ENDS
+                _required(table, "end", key, f"one of {ends} for a {kind} (or at = S)"),
+                f"{key}.end",
+                ENDS,
             )
         elif "end" in table:
             raise SceneError(
@@ -534,7 +561,7 @@ def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
             raise SceneError(f"{key}.follower", f"must be true or false, got {_show(follower)}")
         if "follower" in table and kind != "moment":
             raise SceneError(f"{key}.follower", f"is used only with a moment, not a {kind}")
-        loads.append(Load(type=kind, end=end, value=load_value, follower=follower))
+        loads.append(Load(type=kind, end=end, value=load_value, follower=follower, at=at))
     return tuple(loads)
 
 

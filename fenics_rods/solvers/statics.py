@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from dolfinx.fem.petsc import NonlinearProblem
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_rods.forms.contract import StaticModel
@@ -64,6 +65,10 @@ class StepRecord:
     residual_norm: float
     reason: str
     observed: dict = field(default_factory=dict)
+    #: ||F|| at every Newton iterate of the step, from the start (Newton's rate per step)
+    residuals: list[float] = field(default_factory=list)
+    #: ||du|| of every Newton update of the step
+    updates: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -110,8 +115,18 @@ class StaticSolver:
         )
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
+        self.snes.setConvergenceHistory(length=1000, reset=True)
+        self._updates: list[float] = []
+        self.snes.setMonitor(self._monitor)
         self.predictor = True
         self._work = None
+
+    def _monitor(self, snes, its: int, fnorm: float) -> None:
+        """Record ||du|| of each Newton update (collective: called on every rank)."""
+        if its == 0:
+            self._updates = []
+        else:
+            self._updates.append(float(snes.getSolutionUpdate().norm()))
 
     def _residual_norm(self) -> float:
         """||F(u)|| at the current state and load factor (prescribed rows: u - g)."""
@@ -120,6 +135,24 @@ class StaticSolver:
             self._work = vec.duplicate()
         self.snes.computeFunction(vec, self._work)
         return float(self._work.norm())
+
+    def _round_off_floor(self, start: np.ndarray) -> float:
+        """The residual a converged state cannot go below: 10 eps ||J||_inf max(1, ||u||_inf).
+
+        A fourth-order problem's floor grows with the mesh (||J|| ~ EI/h^3): measured 1e-9
+        at 64 elements, 1e-5 at 1024, 1.5e-3 at 16384 (elastica), so a fixed absolute floor
+        rejected converged fine-mesh states. u is the last accepted state, not the iterate,
+        so that a blown-up iterate cannot raise its own floor. Never below ``FLOOR``.
+        """
+        jac = self.snes.getJacobian()[0]
+        if not jac.assembled:  # converged at the start: no Jacobian was needed
+            return FLOOR
+        scale = self.model.u.function_space.mesh.comm.allreduce(
+            float(np.max(np.abs(start), initial=0.0)), op=MPI.MAX
+        )
+        return max(
+            FLOOR, 10 * np.finfo(float).eps * jac.norm(PETSc.NormType.INFINITY) * max(1.0, scale)
+        )
 
     def _solve_at(self, load_factor: float, start: np.ndarray) -> tuple[bool, int, float, str]:
         """Newton at ``load_factor`` from the predicted iterate in u; ``start`` is the last
@@ -130,8 +163,8 @@ class StaticSolver:
         (measured: clamp turned by 1.5 rad in one load step, "converged" with ||F|| = 1e9 and
         1e24). So a state is accepted only if its residual is also below 1e-2 of the residual
         of standing still, ||F(u_start)|| at the new load factor, or below the absolute
-        ``FLOOR`` (the round-off floor of a tiny load step: 5e-7 measured at EA L^2/EI = 1e8);
-        and Newton starts from u_start when the predictor is worse than standing still.
+        round-off floor (:meth:`_round_off_floor`; a tiny load step ends there: 5e-7 measured
+        at EA L^2/EI = 1e8); and Newton starts from u_start when the predictor is not finite.
         """
         model = self.model
         u = model.u
@@ -146,7 +179,7 @@ class StaticSolver:
         for bc in model.bcs:
             bc.set(u.x.array)
         u.x.scatter_forward()
-        if not self._residual_norm() <= still:  # also catches a non-finite predictor
+        if not np.isfinite(self._residual_norm()):
             u.x.array[:] = start
             for bc in model.bcs:
                 bc.set(u.x.array)
@@ -156,7 +189,7 @@ class StaticSolver:
         its = self.snes.getIterationNumber()
         fnorm = float(self.snes.getFunctionNorm())
         finite = np.isfinite(fnorm) and bool(np.all(np.isfinite(u.x.array)))
-        small = fnorm <= max(1e-2 * still, FLOOR)
+        small = fnorm <= max(1e-2 * still, self._round_off_floor(start))
         ok = reason > 0 and finite and small
         label = _REASONS.get(reason, str(reason))
         if reason > 0 and finite and not small:
@@ -193,12 +226,28 @@ class StaticSolver:
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
             ok, its, fnorm, reason = self._solve_at(target, saved)
             total_its += its
+            if not ok and previous is not None and self.predictor:
+                # the secant predictor is usually the better start even where its residual is
+                # larger (measured on the roll-up: ||F|| 3600x that of standing still, yet
+                # 5 Newton iterations instead of 9): standing still is the second attempt
+                u.x.array[:] = saved
+                ok, its, fnorm, reason = self._solve_at(target, saved)
+                total_its += its
             if ok:
                 previous = (lam, saved)
                 lam, cuts = target, 0
                 if its <= 6:
                     dlam = min(nominal, 2.0 * dlam)
-                rec = StepRecord(target, its, fnorm, reason, observe() if observe else {})
+                history = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
+                rec = StepRecord(
+                    target,
+                    its,
+                    fnorm,
+                    reason,
+                    observe() if observe else {},
+                    history,
+                    list(self._updates),
+                )
                 steps.append(rec)
                 log.info("load factor %.6g: %d Newton iterations (%s)", target, its, reason)
                 if on_step is not None:
