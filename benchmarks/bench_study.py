@@ -30,14 +30,17 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from bench_statics import machine, update_readme  # noqa: E402
 
 ELEMENTS = "elements=8,16,32,64,128,256"
+REPEAT = 5  # best of 5 solves per point: single solves of a few ms are timer noise
 STUDIES = {"elastica": "demos/elastica.toml", "rayleigh": "demos/rayleigh.toml"}
 
 
 def run(name: str) -> dict:
     scene = STUDIES[name]
     out = ROOT / "out" / f"study-{name}"
-    command = f"fenics-rods study {scene} --vary {ELEMENTS} --out out/study-{name}"
-    result = run_study(ROOT / scene, [ELEMENTS], None, out, command=command)
+    command = (
+        f"fenics-rods study {scene} --vary {ELEMENTS} --repeat {REPEAT} --out out/study-{name}"
+    )
+    result = run_study(ROOT / scene, [ELEMENTS], None, out, command=command, repeat=REPEAT)
     results = ROOT / "benchmarks" / "results"
     picture = results / f"study-{name}.png"
     if MPI.COMM_WORLD.rank == 0:
@@ -49,7 +52,8 @@ def run(name: str) -> dict:
 def section(studies: dict[str, dict], stamp: str) -> str:
     el, ray = studies["elastica"], studies["rayleigh"]
     lines = [
-        f"Measured {stamp} on {machine()} (serial; `benchmarks/bench_study.py`).",
+        f"Measured {stamp} on {machine()} (serial, best of {REPEAT} solves per point; "
+        "`benchmarks/bench_study.py`).",
         "",
         "`fenics-rods study SCENE.toml --vary elements=8,16,32 [--vary dt=...] "
         "[--vary integrator=energy,alpha] [--reference analytic|finest|PATH] --out DIR` solves "

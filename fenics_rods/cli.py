@@ -47,6 +47,14 @@ def _parser() -> argparse.ArgumentParser:
         "independent) or a saved run's folder or summary.json; default: analytic if the "
         "scene has [reference], else finest",
     )
+    study.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        metavar="N",
+        help="solve every grid point N times and keep the fastest (solves of a few ms are "
+        "otherwise timer and scheduler noise); default 1",
+    )
     study.add_argument("--out", help="output folder (default out/study-<scene name>)")
     study.add_argument("-v", "--verbose", action="store_true", help="log every run")
     return parser
@@ -123,6 +131,7 @@ def _study(args: argparse.Namespace, comm, say) -> int:
     words = ["fenics-rods", "study", args.scene]
     words += [w for v in args.vary for w in ("--vary", v)]
     words += ["--reference", args.reference] if args.reference else []
+    words += ["--repeat", str(args.repeat)] if args.repeat != 1 else []
     words += ["--out", args.out] if args.out else []
     command = " ".join(shlex.quote(w) for w in words)
     try:
@@ -134,6 +143,7 @@ def _study(args: argparse.Namespace, comm, say) -> int:
             comm,
             progress=_grid_progress(comm.rank),
             command=command,
+            repeat=args.repeat,
         )
     except SceneError as err:
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)

@@ -15,7 +15,9 @@ Newton tolerance), whereas differentiating the cubic's moment (d x m'/|r'|) is f
 accurate and the vertex axial strain times EA carries the reduced axial rule's remainder.
 
 The moment is constitutive, m = Lambda C (K - K0) (eq-mix-v) or EI kappa + GJ psi' d
-(eq-ti-v); the twisting moment mu = m.d is the multiplier of psi' = Omega.E3
+(eq-ti-v, the decoupled path, whose section frame is recovered by
+:func:`fenics_rods.recovery.recovered_axis`); the twisting moment mu = m.d is the multiplier
+of psi' = Omega.E3
 (eq-mix-el-cons: mu' = (dU/dtau)' without distributed twisting loads), and eta follows from
 (Lambda eta) x d = mu d x d'/|r'| (eq-mix-el-proof9): eta = mu (-K2, K1)/|r'| in the section
 basis (e1, e2).
@@ -56,14 +58,16 @@ class Resultants:
         fields = {"moment": model.contact_moment()}
         if model.principle == "mixed":
             fields |= model.multipliers()
+        elif model.with_twist:  # the decoupled path: mu = GJ psi' (eq-mix-el-cons)
+            fields["mu"] = model.section.GJ * model.line.psi_s
         for name, expr in fields.items():
             space = vec if expr.ufl_shape == (3,) else scal
             self.functions[name] = fem.Function(space)
             self._exprs[name] = fem.Expression(expr, pts, **opts)
         self._recover_frame = model.principle != "mixed" and model.with_twist
         if self._recover_frame:
-            self.functions["e1"] = fem.Function(vec)
-            self.functions["e2"] = fem.Function(vec)
+            for name in ("e1", "e2", "eta"):
+                self.functions[name] = fem.Function(vec)
         for name, f in self.functions.items():
             f.name = name
         self._start_blocks = self._owned(elements.vertex_blocks(model.space, self._ends(START)))
@@ -131,8 +135,23 @@ class Resultants:
         s_all, e1_all, e2_all = comm.bcast(table, root=0)
         s = model.rod.arclength.x.array
         idx = np.clip(np.searchsorted(s_all, s), 0, s_all.size - 1)
-        self.functions["e1"].x.array[:] = e1_all[idx].ravel()
-        self.functions["e2"].x.array[:] = e2_all[idx].ravel()
+        e1, e2 = e1_all[idx], e2_all[idx]
+        self.functions["e1"].x.array[:] = e1.ravel()
+        self.functions["e2"].x.array[:] = e2.ravel()
+        # eta = mu (-K2, K1)/|r'| in (e1, e2) with kappa = m_perp / EI (eq-mix-el-proof9)
+        nloc = model.space.dofmap.index_map.size_local
+        values = model.u.x.array.reshape(-1, model.layout.block_size)
+        basis = model.basis.x.array.reshape(-1, 3, 3)[:, :, : model.layout.dim]
+        slope = np.einsum("nij,nj->ni", basis, values[:, model.layout.q])
+        stretch = np.linalg.norm(slope, axis=1)
+        d = slope / stretch[:, None]
+        m = self.functions["moment"].x.array.reshape(-1, 3)
+        mu = self.functions["mu"].x.array
+        kappa = (m - mu[:, None] * d) / float(model.section.EI.value)
+        k1, k2 = np.einsum("ni,ni->n", kappa, e1), np.einsum("ni,ni->n", kappa, e2)
+        eta = np.column_stack([-mu * k2, mu * k1, 0 * mu]) / stretch[:, None]
+        self.functions["eta"].x.array[: 3 * nloc] = eta[:nloc].ravel()
+        self.functions["eta"].x.scatter_forward()
 
     # -- summary -----------------------------------------------------------------------------
     def at_ends(self) -> dict[str, dict[str, list[float] | float]]:

@@ -383,6 +383,10 @@ def section_inertia(scene: Scene, domain) -> kinetic.Inertia:
     )
 
 
+#: above this many elements the modal round-off floor exceeds ~1e-7 (see _modes)
+MODAL_ROUND_OFF_ELEMENTS = 256
+
+
 def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) -> ModalResult:
     """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
     domain = model.rod.mesh
@@ -412,6 +416,15 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         "motion_fractions": shares,
         "symmetric_stiffness": modal.symmetric,
     }
+    if scene.rod.elements > MODAL_ROUND_OFF_ELEMENTS:
+        note = (
+            f"{scene.rod.elements} elements: the lowest frequencies carry a round-off error "
+            "of the factorised fourth-order stiffness that grows like N^4 (measured on a "
+            "clamped-free rod: 6e-8 at 256 elements, 1e-5 at 1024, 5e-3 at 16384), above the "
+            "discretisation error from about 128 elements; fewer elements are more accurate"
+        )
+        log.warning("modes: %s", note)
+        summary["modes"]["note"] = note
     return modal
 
 

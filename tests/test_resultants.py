@@ -134,9 +134,20 @@ def test_decoupled_path_writes_the_recovered_frame(tmp_path) -> None:
     four = vertex_fields(solve(data))
     data["analysis"] = {"principle": "mixed"}
     mixed = solve(data)
+    assert mixed.summary["model"]["principle"] == "mixed"
     e1_mixed = np.array(mixed.summary["tip"]["e1"])
     assert np.abs(four["e1"][-1] - e1_mixed).max() < 1e-6
     assert np.abs(np.cross(four["e1"], four["e2"])).max() > 0.99
+    # the multipliers of the decoupled path equal those of the full mixed solve
+    full = vertex_fields(mixed)
+    scale = np.abs(full["eta"]).max()
+    print(
+        f"decoupled vs mixed: mu {np.abs(four['mu'] - full['mu']).max():.1e}, "
+        f"eta {np.abs(four['eta'] - full['eta']).max() / scale:.1e} of max |eta|"
+    )
+    assert np.abs(four["mu"] - 0.8).max() < 1e-10  # the end torque, carried unchanged
+    assert np.abs(full["mu"] - 0.8).max() < 1e-5  # the mixed frame's tau at the vertices
+    assert np.abs(four["eta"] - full["eta"]).max() < 1e-5 * scale
 
 
 def test_resultants_in_summary_and_refused_for_dynamics(tmp_path) -> None:

@@ -226,3 +226,23 @@ def test_study_under_mpirun_matches_serial(elastica_study, tmp_path, run_mpi):
         for column in ("elements", "dofs", "tip_error", "l2_error", "max_error", "energy_error"):
             assert a[column] == b[column], column
     assert "split over 2 MPI ranks" in (out / "study.md").read_text()
+
+
+def test_repeat_keeps_the_fastest_solve_and_refuses_nonsense(tmp_path, capsys) -> None:
+    from fenics_rods.cli import main
+
+    out = tmp_path / "rep"
+    assert (
+        main(
+            ["study", str(ELASTICA), "--vary", "elements=8,16", "--repeat", "3", "--out", str(out)]
+        )
+        == 0
+    )
+    assert "solved 3 times" in (out / "study.md").read_text()
+    bad = tmp_path / "bad"
+    assert (
+        main(["study", str(ELASTICA), "--vary", "elements=8", "--repeat", "0", "--out", str(bad)])
+        == 2
+    )
+    assert "--repeat" in capsys.readouterr().err
+    assert not bad.exists()

@@ -21,6 +21,7 @@ from fenics_rods.scene.checks import (
 )
 from fenics_rods.scene.principle import choose_principle
 from fenics_rods.scene.reference import ReferenceSpec, check_reference, parse_reference
+from fenics_rods.scene.rod_table import _parse_rod
 from fenics_rods.scene.schema import (
     BC,
     Analysis,
@@ -42,7 +43,6 @@ from fenics_rods.scene.tables import (
     _parse_initial,
     _parse_loads,
     _parse_output,
-    _parse_rod,
     _parse_solver,
 )
 from fenics_rods.scene.values import (

@@ -73,6 +73,7 @@ def run_study(
     comm: MPI.Comm = MPI.COMM_WORLD,
     progress: Progress | None = None,
     command: str = "",
+    repeat: int = 1,
 ) -> StudyResult:
     """Run a scene over the Cartesian product of ``varies`` and write DIR/study.{csv,md,png}.
 
@@ -85,12 +86,15 @@ def run_study(
         comm: the ranks that share the grid.
         progress: called on rank 0 after each of its runs.
         command: how the study was called, for study.md.
+        repeat: solves per grid point; the fastest is kept (the errors are the same).
 
     Raises:
         SceneError: bad --vary, --reference, --out or a grid point the scene parser refuses;
             raised on every rank before anything is written.
     """
     t0 = time.perf_counter()
+    if not isinstance(repeat, int) or repeat < 1:
+        raise SceneError("--repeat", f"must be an integer >= 1, got {repeat!r}")
     grid = build_grid(source, varies)
     choice = choose(reference, grid)
     out = Path(out_dir) if out_dir is not None else Path("out") / f"study-{Path(source).stem}"
@@ -104,7 +108,7 @@ def run_study(
     clock, memory = EventClock(), PeakMemory()
     stage = io.StagedOutput(out, comm)
     try:
-        local = _run_share(grid, comm, clock, memory, progress)
+        local = _run_share(grid, comm, clock, memory, progress, repeat)
         gathered = comm.gather(local, root=0)
         payload: StudyResult | BaseException | None = None
         if comm.rank == 0:
@@ -132,10 +136,15 @@ def _cost(point: GridPoint) -> float:
 
 
 def _run_share(
-    grid: Grid, comm: MPI.Comm, clock: EventClock, memory: PeakMemory, progress: Progress | None
+    grid: Grid,
+    comm: MPI.Comm,
+    clock: EventClock,
+    memory: PeakMemory,
+    progress: Progress | None,
+    repeat: int = 1,
 ) -> list[RunRecord]:
     """This rank's runs: serially the grid in order; under mpirun the grid sorted by cost and
-    dealt out round-robin."""
+    dealt out round-robin. Each point is solved ``repeat`` times; the fastest solve is kept."""
     if comm.size == 1:
         mine = list(grid.points)
     else:
@@ -143,7 +152,9 @@ def _run_share(
         mine = [p for k, p in enumerate(ordered) if k % comm.size == comm.rank]
     records = []
     for done, point in enumerate(mine, start=1):
-        record = run_point(point, clock, memory)
+        tries = [run_point(point, clock, memory) for _ in range(repeat)]
+        record = min(tries, key=lambda r: r.times["total"] - r.times["jit"])
+        record.repeats = repeat
         records.append(record)
         log.info(
             "run %s: %s, %d DOFs, %.3g s",

@@ -289,7 +289,13 @@ def markdown(analysis: Analysis, context: dict) -> str:
         "Jacobian), linear (PCSetUp + KSPSolve: factorisation and triangular solves, also "
         "SLEPc's shift-and-invert) and other (the rest: Newton's updates, load stepping, "
         "modal: the K and M assembly and eigensolver iterations; dynamic: energies and "
-        "history); total = jit + assembly + linear + other.",
+        "history); total = jit + assembly + linear + other."
+        + (
+            f" Each point was solved {analysis.records[0].repeats} times; the fastest solve "
+            "is kept."
+            if analysis.records and analysis.records[0].repeats > 1
+            else ""
+        ),
         "- **Peak memory**: the process's VmHWM during the run (reset before each run)"
         + (f"; {context['memory_note']}" if context.get("memory_note") else "")
         + ".",

@@ -70,6 +70,7 @@ class RunRecord:
     trajectory: tuple[np.ndarray, np.ndarray] | None = None
     energy_drift: float | None = None
     notes: list[str] = field(default_factory=list)
+    repeats: int = 1  # solves of this point; the fastest one's times are kept
 
 
 def run_point(
