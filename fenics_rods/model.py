@@ -459,6 +459,56 @@ class FourFieldStatics:
         self.load_factor.value = load_factor
         self._apply_targets(load_factor)
 
+    def state_check(self) -> str | None:
+        """Refuse converged states the mesh does not resolve (spurious discrete equilibria).
+
+        - The reduced axial rule's mode: a cell whose axial strain is large between its two
+          Gauss points but small at them (mean eps^2 of a full rule > 1e-2 and > 10 x that of
+          the reduced rule). Measured: the roll-up M L/EI = 2 pi on 4 elements "converged"
+          with |r'| = 2.5 to 4.7 in every cell, the tip 0.11 L from the clamp.
+        - A cell whose tangent turns by more than half a turn (a loop inside the cubic).
+        """
+        if not hasattr(self, "_checks"):
+            domain = self.rod.mesh
+            cells = fem.functionspace(domain, ("DG", 0))
+            w = ufl.TestFunction(cells)
+            line = self.line
+
+            def per_cell(expr: ufl.core.expr.Expr, degree: int) -> fem.Form:
+                dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
+                return fem.form(expr * w * line.jacobian * dx, jit_options=self.jit_options)
+
+            k2 = kinematics.curvature_squared(line.r_s, line.r_ss)
+            eps2 = kinematics.axial_strain(line.r_s) ** 2
+            self._checks = {
+                "turning": per_cell(ufl.sqrt(ufl.max_value(k2, 0.0)), self.quadrature.degree),
+                "length": per_cell(1.0, 2),
+            }
+            if self.quadrature.axial == "reduced":
+                self._checks["eps2_full"] = per_cell(eps2, 8)
+                self._checks["eps2_reduced"] = per_cell(eps2, four_field.REDUCED_AXIAL_DEGREE)
+        values = {k: fem.assemble_vector(f).array for k, f in self._checks.items()}
+        comm = self.rod.comm
+        turning = comm.allreduce(float(np.max(values["turning"], initial=0.0)), op=MPI.MAX)
+        if turning > np.pi:
+            return (
+                f"a cell's tangent turns by {turning:.2f} rad (more than half a turn) inside one "
+                "element: the mesh does not resolve this state; use more elements"
+            )
+        if "eps2_full" in values:
+            size = np.maximum(values["length"], 1e-300)
+            full, reduced = values["eps2_full"] / size, values["eps2_reduced"] / size
+            spurious = (full > 1e-2) & (full > 10 * reduced)
+            worst = float(np.max(np.where(spurious, np.sqrt(full), 0.0), initial=0.0))
+            worst = comm.allreduce(worst, op=MPI.MAX)
+            if worst > 0:
+                return (
+                    f"a cell is stretched by {worst:.2g} (RMS) between the two points of the "
+                    "reduced axial rule while nearly unstretched at them: its spurious mode, "
+                    'an unresolved state; use more elements (or discretisation.axial = "full")'
+                )
+        return None
+
     # -- results -----------------------------------------------------------------------
     def end_vertices(self, end: str) -> np.ndarray:
         """Local vertices of an end; a closed rod's two ends are its seam (START)."""

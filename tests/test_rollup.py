@@ -70,3 +70,35 @@ def test_arbitrary_moment_gives_circle_of_radius_EI_over_M(t):
     assert np.allclose(tip(result), x * a + y * b, atol=1e-7)
     director = np.array(result.summary["tip"]["director"])
     assert np.allclose(director, math.cos(theta) * a + math.sin(theta) * b, atol=1e-7)
+
+
+@pytest.mark.parametrize("elements", [4, 6, 7])
+def test_coarse_meshes_refuse_the_reduced_rules_spurious_states(elements):
+    """One circle in one load step on 4, 6, 7 elements: Newton once "converged" to spurious
+    equilibria (cells stretched 2.5-4.7 times between the reduced rule's Gauss points, closure
+    gaps 0.11-0.14 L); such states are refused, the step is cut, and the circle is found."""
+    result = rolled(2 * math.pi, elements, 1)
+    gap = np.linalg.norm(tip(result))
+    stretch = result.model.nodal_arrays()["d"]  # unit tangents: the nodal angles below
+    angles = np.unwrap(np.arctan2(stretch[:, 1], stretch[:, 0]))
+    print(
+        f"{elements} elements, one step: closure gap {gap:.1e}, "
+        f"{result.static.rejected_steps} steps refused"
+    )
+    assert gap < 2e-3
+    assert abs(np.ptp(angles) - 2 * math.pi) < 1e-2
+
+
+def test_state_check_names_the_spurious_mode():
+    """The check itself, on a state built by hand: every cell's slope doubled at its vertices
+    while the vertices stay put stretches the cubic between the reduced rule's points."""
+    from fenics_rods.runner import build_model
+    from fenics_rods.scene import parse_scene
+
+    model = build_model(parse_scene(cantilever(4, loads=[])))
+    assert model.state_check() is None  # the reference state
+    values = model.u.x.array.reshape(-1, model.layout.block_size)
+    values[:, model.layout.q] *= 4.0
+    model.u.x.scatter_forward()
+    reason = model.state_check()
+    assert reason is not None and "reduced axial rule" in reason

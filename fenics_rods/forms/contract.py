@@ -29,3 +29,8 @@ class StaticModel(Protocol):
     def set_load_factor(self, load_factor: float) -> None:
         """Scale the loads and move the prescribed ends to ``load_factor`` in [0, 1]."""
         ...
+
+    def state_check(self) -> str | None:
+        """Why the current (converged) state is not a resolved solution, or None if it is:
+        a discrete equilibrium the mesh cannot represent faithfully is not accepted."""
+        ...

@@ -194,6 +194,11 @@ class StaticSolver:
         label = _REASONS.get(reason, str(reason))
         if reason > 0 and finite and not small:
             label = f"{label}, but ||F|| = {fnorm:.2e} is not small (standing still: {still:.2e})"
+        check = getattr(model, "state_check", None)
+        if ok and check is not None:
+            refused = check()
+            if refused is not None:
+                ok, label = False, f"{label}, but {refused}"
         return bool(ok), its, fnorm, label
 
     def solve(
