@@ -263,9 +263,9 @@ def markdown(res: dict) -> str:
         f"Run {date} on {res['machine']} by `benchmarks/run_all.py`"
         + (" --quick" if res.get("quick") else "")
         + f" (sections: {', '.join(sec)}). Serial unless stated, PETSc LU with RCM ordering, "
-        "JIT excluded from solve times. The machine was shared with other people's jobs: each "
-        "table gives the load average (2 cores) at its start and end, and times measured "
-        "under load are longer than on a quiet machine.",
+        "JIT excluded from solve times. Each table gives the load average (2 cores) at its "
+        "start and end: about 1 is the benchmark alone; times measured under a higher load "
+        "(other jobs) are longer than on a quiet machine.",
         "",
         f"Floor: this machine's peak (NumPy, one thread, the best measurement of the runs: "
         f"contention only lowers it) is DGEMM {peak['dgemm_flops_per_s'] / 1e9:.0f} GFlop/s "

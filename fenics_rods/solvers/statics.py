@@ -113,6 +113,9 @@ class StaticSolver:
             form_compiler_options=model.form_compiler_options,
             jit_options=model.jit_options,
         )
+        check = getattr(model, "state_check", None)
+        if check is not None:  # compiles its forms now: JIT time, not solve time
+            check()
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
         self.snes.setConvergenceHistory(length=1000, reset=True)
