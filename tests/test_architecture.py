@@ -36,6 +36,14 @@ FORBIDDEN = {
     "references": {"dolfinx", "ufl", "petsc4py"},
     "runner": {"fenics_rods.cli"},
     "resultants": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
+    # the study drives runner.run; only study.solution (sampling a solved model) and
+    # study.measure (PETSc's event log) touch DOLFINx/PETSc, the rest is NumPy
+    "study.grid": {"dolfinx", "petsc4py", "ufl"},
+    "study.reference": {"dolfinx", "petsc4py", "ufl"},
+    "study.errors": {"dolfinx", "petsc4py", "ufl"},
+    "study.report": {"dolfinx", "petsc4py", "ufl"},
+    "study.plot": {"dolfinx", "petsc4py", "ufl"},
+    "study.measure": {"dolfinx", "ufl", "fenics_rods.scene"},
 }
 
 
