@@ -383,6 +383,9 @@ def section_inertia(scene: Scene, domain) -> kinetic.Inertia:
     )
 
 
+#: a free rod's rigid-body modes: |omega^2| below this fraction of EI/(rho A L^4) (measured
+#: round-off: 5e-6; the lowest flexible mode of a free-free beam is ~500, of a ring ~1e4)
+RIGID = 1e-3
 #: above this many elements the modal round-off floor exceeds ~1e-7 (see _modes)
 MODAL_ROUND_OFF_ELEMENTS = 256
 
@@ -391,6 +394,11 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
     """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
     domain = model.rod.mesh
     inertia = section_inertia(scene, domain)
+    # the natural scale of the bending eigenvalues, EI/(rho A L^4)
+    stiffness = scene.rod.stiffness
+    bending = min(stiffness.EI, stiffness.EI2 or stiffness.EI)
+    scale = bending / (scene.rod.rhoA * model.rod.curve.length**4)
+    free = not model.bcs
     modal = solve_modes(
         model.jacobian,
         model.mass_form(inertia),
@@ -399,6 +407,9 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         scene.analysis.modes,
         {"st_" + k: v for k, v in model.solver_defaults.items() if k.startswith("mat_mumps")}
         | options,
+        # free-free: K is singular (rigid-body modes at omega^2 = 0); shift-and-invert about
+        # a negative target keeps K - sigma M regular and still finds the lowest modes first
+        target=-scale if free else 0.0,
     )
     placeholder = fem.Function(model.space)
     shares = mode_fractions(modal.modes, placeholder, model.motion_measures(placeholder, inertia))
@@ -406,16 +417,26 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         bc.position is not None or bc.direction is not None or bc.twist for bc in scene.bcs
     )
     omega = modal.omega
+    if free:  # rigid-body modes: omega^2 is round-off (of either sign), omega is 0
+        omega = np.where(np.abs(modal.omega_squared) < RIGID * scale, 0.0, omega)
     summary["model"]["inertia"] = scene.inertia
     summary["modes"] = {
         "about": "static state" if prestressed else "reference state",
         "omega": [None if np.isnan(w) else float(w) for w in omega],
         "omega_squared": modal.omega_squared.tolist(),
         "frequency_hz": [None if np.isnan(w) else float(w / (2 * np.pi)) for w in omega],
-        "kind": [classify(share) for share in shares],
+        "kind": [
+            "rigid" if free and abs(w2) < RIGID * scale else classify(share)
+            for w2, share in zip(modal.omega_squared, shares, strict=True)
+        ],
         "motion_fractions": shares,
         "symmetric_stiffness": modal.symmetric,
     }
+    if free:
+        rigid = sum(abs(w2) < RIGID * scale for w2 in modal.omega_squared)
+        summary["modes"]["free"] = (
+            f"no supports: {rigid} of the {len(omega)} modes are rigid-body motions (omega ~ 0)"
+        )
     if scene.rod.elements > MODAL_ROUND_OFF_ELEMENTS:
         note = (
             f"{scene.rod.elements} elements: the lowest frequencies carry a round-off error "

@@ -93,6 +93,22 @@ CASES["ring"] = (
 )
 
 
+# free-free vibration of a closed ring: rigid-body modes at 0, shift-and-invert below 0
+CASES["free_ring_modes"] = (
+    {
+        "rod": {
+            "shape": "ring",
+            "radius": 1.0,
+            "elements": 24,
+            "stiffness": {"EA": 1e4, "EI": 1.0, "GJ": 0.7},
+            "inertia": {"rhoA": 1.0},
+        },
+        "analysis": {"type": "modal", "modes": 10},
+    },
+    "alternate",
+)
+
+
 CASES["modes"] = (
     cantilever(
         48,

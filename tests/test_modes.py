@@ -142,3 +142,33 @@ def test_unconverged_modes_are_reported_not_raised(tmp_path):
     assert result.summary["converged"] is False
     assert "SLEPc converged" in result.summary["message"]
     assert (tmp_path / "out" / "summary.json").is_file()
+
+
+def test_free_free_beam():
+    """No supports, no loads: five rigid-body modes (3D, no twist field), then the free-free
+    Euler-Bernoulli pairs beta_n L = 4.7300407, 7.8532046 (cosh x cos x = 1), found by
+    shift-and-invert about a negative target (K is singular)."""
+    data = cantilever(64, rod={"inertia": {"rhoA": 1.0}}, analysis={"type": "modal", "modes": 9})
+    data["bc"] = []
+    result = run(parse_scene(data))
+    assert result.converged
+    modes = result.summary["modes"]
+    assert modes["kind"][:5] == ["rigid"] * 5
+    beta = np.array([4.730040744862704, 7.853204624095838])
+    exact = np.repeat(beta**2 * math.sqrt(1.0 / 1.0), 2)
+    assert np.all(np.cosh(beta) * np.cos(beta) == pytest.approx(1.0, abs=1e-9))
+    errors = np.abs(np.array(modes["omega"][5:9]) / exact - 1)
+    print(f"free-free beam, 64 el.: {errors.max():.1e}")
+    assert errors.max() < 1e-6
+
+
+def test_free_straight_rod_with_a_twist_field_is_refused():
+    """Its spin about the axis is a rigid motion without mass (translational inertia): the
+    pencil would be singular, so the scene still needs a support."""
+    from fenics_rods.errors import SceneError
+
+    data = cantilever(8, GJ=0.7, rod={"inertia": {"rhoA": 1.0}}, analysis={"type": "modal"})
+    data["bc"] = []
+    data["effects"] = {"torsion": True}
+    with pytest.raises(SceneError, match="no end is supported"):
+        parse_scene(data)

@@ -131,3 +131,30 @@ def test_ring_picture_closes_the_loop(tmp_path) -> None:
     result = run(parse_scene(data), out_dir=tmp_path / "out")
     assert result.converged
     assert (tmp_path / "out" / "rod.png").stat().st_size > 10_000
+
+
+def test_free_ring_vibrates_at_the_classical_ring_frequencies() -> None:
+    """No supports: six rigid-body modes at omega = 0, then the thin-ring flexural pairs
+    (inextensible, translational inertia): out of plane omega^2 = EI n^2 (n^2 - 1)^2 /
+    (rho A R^4 (n^2 + EI/GJ)), in plane omega^2 = EI n^2 (n^2 - 1)^2 / (rho A R^4 (n^2 + 1))."""
+    from scenes import run
+
+    from fenics_rods.scene import parse_scene
+
+    ei, gj = 1.0, 0.7
+    data = ring(64, analysis={"type": "modal", "modes": 14})
+    data["bc"] = []
+    data["rod"]["inertia"] = {"rhoA": 1.0}
+    result = run(parse_scene(data))
+    assert result.converged
+    modes = result.summary["modes"]
+    assert modes["kind"][:6] == ["rigid"] * 6 and modes["omega"][:6] == [0.0] * 6
+    assert "6 of the 14 modes are rigid" in modes["free"]
+    omega = np.array(modes["omega"][6:])
+    exact = []
+    for n in (2, 3):
+        k = n**2 * (n**2 - 1) ** 2
+        exact += [math.sqrt(k / (n**2 + ei / gj))] * 2 + [math.sqrt(k / (n**2 + 1))] * 2
+    errors = np.abs(omega / np.array(exact) - 1)
+    print(f"free ring, 64 el.: frequency errors {errors.max():.1e}")
+    assert errors.max() < 1e-5

@@ -18,6 +18,7 @@ from fenics_rods.scene.checks import (
     _check_supports,
     _check_torsion,
     _rigid_motion_allowed,
+    free_modal,
 )
 from fenics_rods.scene.principle import choose_principle
 from fenics_rods.scene.reference import ReferenceSpec, check_reference, parse_reference
@@ -156,7 +157,11 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             analysis = probe
     principle, principle_reason = choose_principle(rod, bcs, every_load, effects, analysis)
     torsion = _check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
-    _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
+    if not (
+        free_modal(rod, bcs, every_load, analysis)
+        and not (torsion and rod.shape.kind == "straight")
+    ):
+        _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
     _check_mass(rod, every_load)
     if principle == "four-field":
         _check_planar_effect(rod, bcs, every_load, effects)

@@ -83,6 +83,13 @@ def _rigid_motion_allowed(analysis: Analysis, initial: Initial) -> bool:
     return analysis.type == "dynamic" and initial.state == "reference"
 
 
+def free_modal(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis) -> bool:
+    """A modal analysis of an unsupported, unloaded rod (free-free vibration): its rigid-body
+    modes are found at omega = 0. Every rigid motion must carry mass, so a straight rod with
+    a twist field (its spin about the axis is massless) is not free."""
+    return analysis.type == "modal" and not loads and all(bc.type == "free" for bc in bcs)
+
+
 def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:
     """Reject scenes with a rigid-body mode left free by the supports."""
     kinds = tuple(bc.type for bc in bcs)
