@@ -7,7 +7,7 @@ import json
 import logging
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
@@ -89,36 +89,30 @@ def _out_dir(scene, override: str | None) -> Path:
     return out
 
 
-def _progress_bar(rank: int):
-    """A one-line progress bar on a terminal (none when stderr is not a TTY, or under CI)."""
+def _terminal_bar(rank: int, describe: Callable[[int, int, object], str]):
+    """A one-line progress bar on rank 0's terminal (none off a TTY or under CI); ``describe``
+    gives the text after the bar for (done, total, what)."""
     if rank != 0 or not sys.stderr.isatty() or os.environ.get("CI"):
         return None
 
-    def draw(step: int, steps: int, t: float) -> None:
-        done = int(30 * step / steps)
-        end = "\n" if step == steps else ""
-        sys.stderr.write(
-            f"\r  [{'#' * done}{'.' * (30 - done)}] step {step}/{steps}, t = {t:.4g}{end}"
-        )
+    def draw(done: int, total: int, what: object) -> None:
+        bar = int(30 * done / total)
+        end = "\n" if done == total else ""
+        text = describe(done, total, what)
+        sys.stderr.write(f"\r  [{'#' * bar}{'.' * (30 - bar)}] {text}{end}")
         sys.stderr.flush()
 
     return draw
+
+
+def _progress_bar(rank: int):
+    """Load or time steps of one run."""
+    return _terminal_bar(rank, lambda step, steps, t: f"step {step}/{steps}, t = {t:.4g}")
 
 
 def _grid_progress(rank: int):
-    """A one-line progress bar over the grid (rank 0's runs; none off a terminal or under CI)."""
-    if rank != 0 or not sys.stderr.isatty() or os.environ.get("CI"):
-        return None
-
-    def draw(done: int, total: int, what: str) -> None:
-        bar = int(30 * done / total)
-        end = "\n" if done == total else ""
-        sys.stderr.write(
-            f"\r  [{'#' * bar}{'.' * (30 - bar)}] run {done}/{total}: {what:40.40}{end}"
-        )
-        sys.stderr.flush()
-
-    return draw
+    """The runs of a study (rank 0's share of the grid)."""
+    return _terminal_bar(rank, lambda done, total, what: f"run {done}/{total}: {what:40.40}")
 
 
 def _study(args: argparse.Namespace, comm, say) -> int:

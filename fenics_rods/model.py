@@ -25,11 +25,12 @@ _TAGS = {"start": START, "end": END}
 
 
 class LoadSpec(Protocol):
-    """A load: type, end (point loads) and value (vector or scalar)."""
+    """A load: type, end or arc length ``at`` (point loads) and value (vector or scalar)."""
 
     type: str
     end: str | None
     value: tuple[float, float, float] | float
+    at: float | None
 
 
 class FourFieldStatics:
@@ -117,6 +118,7 @@ class FourFieldStatics:
         self.basis = fem.Function(elements.rotation_space(domain), name="T")
         self.basis.x.array.reshape(-1, 9)[:] = completed.ravel()
         self.load_factor = fem.Constant(domain, default_scalar_type(0.0))
+        self._point_weights: dict[float, fem.Function] = {}  # see at_point
 
         self.supports: dict[str, EndSupport] = {}
         for support in supports:
@@ -177,15 +179,13 @@ class FourFieldStatics:
         (``spec.at``, or a closed rod, which has no boundary) a vertex rule weighted by the
         P1 function 1/m_v at that vertex, m_v = int phi_v dx the vertex rule's weight, so that
         the form is the integrand at the vertex exactly (P1-continuous integrands)."""
-        at = getattr(spec, "at", None)
+        at = spec.at
         if at is None and not self.rod.closed:
             ds = ufl.Measure("ds", domain=self.rod.mesh, subdomain_data=self.rod.ends)
             return integrand * ds(_TAGS[spec.end])
         s = 0.0 if at is None else float(at)
         if self.rod.closed:
             s = s % self.rod.curve.length
-        if not hasattr(self, "_point_weights"):
-            self._point_weights: dict[float, fem.Function] = {}
         if s not in self._point_weights:
             self._point_weights[s] = self._point_weight(s)
         dxv = ufl.Measure(
@@ -559,13 +559,18 @@ class FourFieldStatics:
             moment = moment + self.section.GJ * line.psi_s * kinematics.director(line.r_s)
         return moment
 
+    def nodal_slopes(self) -> np.ndarray:
+        """r' = T q at every local vertex (owned and ghost), shape (n, 3)."""
+        values = self.u.x.array.reshape(-1, self.layout.block_size)
+        basis = self.basis.x.array.reshape(-1, 3, 3)[:, :, : self.layout.dim]
+        return np.einsum("nij,nj->ni", basis, values[:, self.layout.q])
+
     def nodal_arrays(self) -> dict[str, np.ndarray]:
         """Owned vertex values: arc length S, position r (n, 3), twist psi and director d."""
         nloc = self.space.dofmap.index_map.size_local
         vals = self.u.x.array.reshape(-1, self.layout.block_size)[:nloc]
         psi = vals[:, self.layout.psi] if self.with_twist else np.zeros(nloc)
-        basis = self.basis.x.array.reshape(-1, 3, 3)[:nloc, :, : self.layout.dim]
-        slope = np.einsum("nij,nj->ni", basis, vals[:, self.layout.q])
+        slope = self.nodal_slopes()[:nloc]
         return {
             "S": self.rod.arclength.x.array[:nloc].copy(),
             "r": self.offset_point + vals[:, self.layout.rho] @ self.frame_matrix.T,

@@ -182,9 +182,7 @@ class MixedStatics(FourFieldStatics):
             vec.scatter_forward()
             sums.append(vec.array)
         mean_a_rss = sums[0] / sums[1]
-        slope = np.einsum(
-            "nij,nj->ni", self.basis.x.array.reshape(-1, 3, 3), values[:, self.layout.q]
-        )
+        slope = self.nodal_slopes()
         gap = np.einsum("ni,ni->n", values[:, self.layout.a_s], slope) + mean_a_rss
         values[:, self.layout.a_s] -= (gap / np.einsum("ni,ni->n", slope, slope))[:, None] * slope
         self.u.x.scatter_forward()

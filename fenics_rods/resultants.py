@@ -72,6 +72,11 @@ class Resultants:
             f.name = name
         self._start_blocks = self._owned(elements.vertex_blocks(model.space, self._ends(START)))
 
+    def _at_start(self, spec) -> bool:
+        """A point load at S = 0 (by end or by arc length) acts with the support reaction."""
+        tol = 1e-9 * self.model.rod.curve.length
+        return spec.end == "start" or (spec.at is not None and spec.at <= tol)
+
     def _ends(self, tag: int) -> np.ndarray:
         return self.model.rod.end_vertices(tag)
 
@@ -91,8 +96,7 @@ class Resultants:
         lam = float(model.load_factor.value)
         if model.rod.comm.rank == 0:  # the point loads, once
             for spec in model.load_specs:
-                at_start = spec.end == "start" or (getattr(spec, "at", None) or 1.0) == 0.0
-                if spec.type == "force" and at_start:
+                if spec.type == "force" and self._at_start(spec):
                     local += lam * np.asarray(spec.value, dtype=float)
         return model.rod.comm.allreduce(local, op=MPI.SUM)
 
@@ -114,7 +118,7 @@ class Resultants:
         lam = float(model.load_factor.value)
         tol = 1e-9 * model.rod.curve.length
         for spec in model.load_specs:  # point forces inside the rod: n jumps there
-            if spec.type == "force" and getattr(spec, "at", None) is not None:
+            if spec.type == "force" and spec.at is not None and not self._at_start(spec):
                 beyond = (s > spec.at + tol)[:, None]
                 n -= beyond * lam * np.asarray(spec.value, dtype=float)[None, :]
         self.functions["contact_force"].x.array[:] = n.ravel()
@@ -140,9 +144,7 @@ class Resultants:
         self.functions["e2"].x.array[:] = e2.ravel()
         # eta = mu (-K2, K1)/|r'| in (e1, e2) with kappa = m_perp / EI (eq-mix-el-proof9)
         nloc = model.space.dofmap.index_map.size_local
-        values = model.u.x.array.reshape(-1, model.layout.block_size)
-        basis = model.basis.x.array.reshape(-1, 3, 3)[:, :, : model.layout.dim]
-        slope = np.einsum("nij,nj->ni", basis, values[:, model.layout.q])
+        slope = model.nodal_slopes()
         stretch = np.linalg.norm(slope, axis=1)
         d = slope / stretch[:, None]
         m = self.functions["moment"].x.array.reshape(-1, 3)

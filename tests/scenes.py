@@ -40,6 +40,21 @@ def cantilever(
     return data
 
 
+REPO = Path(__file__).resolve().parent.parent
+
+
+def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
+    """``python -m fenics_rods ARGS`` in ``cwd`` (default: the repo root), output captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "fenics_rods", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
 def run_cli_scene(text: str, folder: Path) -> tuple[subprocess.CompletedProcess[str], dict]:
     """Write a scene file, run ``fenics-rods run`` on it into folder/out, read summary.json."""
     scene = folder / "scene.toml"
@@ -73,4 +88,4 @@ def observed_order(n: list[int], err: list[float]) -> float:
     return -float(np.polyfit(np.log(n), np.log(err), 1)[0])
 
 
-__all__ = ["cantilever", "math", "observed_order", "solve", "tip"]
+__all__ = ["REPO", "cantilever", "cli", "math", "observed_order", "solve", "tip"]

@@ -36,8 +36,10 @@ FORBIDDEN = {
     "references": {"dolfinx", "ufl", "petsc4py"},
     "runner": {"fenics_rods.cli"},
     "resultants": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
-    # the study drives runner.run; only study.solution (sampling a solved model) and
-    # study.measure (PETSc's event log) touch DOLFINx/PETSc, the rest is NumPy
+    # the study drives runner.run and samples solved models through fenics_rods.sampling;
+    # only study.measure (PETSc's event log) touches PETSc, none of it DOLFINx
+    "study.solution": {"dolfinx", "petsc4py", "ufl"},
+    "sampling": {"fenics_rods.scene", "fenics_rods.runner", "petsc4py"},
     "study.grid": {"dolfinx", "petsc4py", "ufl"},
     "study.reference": {"dolfinx", "petsc4py", "ufl"},
     "study.errors": {"dolfinx", "petsc4py", "ufl"},

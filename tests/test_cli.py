@@ -5,28 +5,14 @@ from __future__ import annotations
 import csv
 import json
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from scenes import REPO, cli
 
 from fenics_rods.references import extensible_elastica
 
-REPO = Path(__file__).resolve().parent.parent
 DEMO = REPO / "demos" / "elastica.toml"
-
-
-def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "fenics_rods", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
 
 
 def test_run_writes_results(tmp_path):

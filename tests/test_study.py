@@ -6,33 +6,21 @@ import csv
 import json
 import math
 import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 from mpi4py import MPI
+from scenes import REPO, cli
 
 from fenics_rods.errors import SceneError
 from fenics_rods.references import extensible_elastica
 from fenics_rods.runner import run
 from fenics_rods.scene import load_scene, parse_scene
 
-REPO = Path(__file__).resolve().parent.parent
 ELASTICA = REPO / "demos" / "elastica.toml"
 RAYLEIGH = REPO / "demos" / "rayleigh.toml"
-
-
-def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "fenics_rods", *args],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
 
 
 def rows(folder: Path) -> list[dict]:

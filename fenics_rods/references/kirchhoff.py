@@ -53,6 +53,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 from scipy.optimize import OptimizeResult, brentq
 from scipy.spatial.transform import Rotation
@@ -277,6 +278,28 @@ class _Rod:
     positions, quaternion and moments alike, whatever the units of the problem.
     """
 
+    @classmethod
+    def checked(
+        cls,
+        section: KirchhoffSection,
+        length: float,
+        K0: ArrayLike,
+        r0: ArrayLike,
+        Lambda0: ArrayLike | None,
+        rtol: float,
+        atol: float,
+    ) -> _Rod:
+        """The problem from user input: vectors checked, Lambda0 = I by default."""
+        return cls(
+            section,
+            length,
+            _vector("K0", K0),
+            _vector("r0", r0),
+            _check_rotation(np.eye(3) if Lambda0 is None else Lambda0),
+            float(rtol),
+            float(atol),
+        )
+
     def __init__(
         self,
         section: KirchhoffSection,
@@ -443,15 +466,7 @@ def kirchhoff_shot(
     Returns:
         The tip state and the :math:`9\times9` Jacobian (:class:`KirchhoffShot`).
     """
-    rod = _Rod(
-        section,
-        length,
-        _vector("K0", K0),
-        _vector("r0", r0),
-        _check_rotation(np.eye(3) if Lambda0 is None else Lambda0),
-        rtol,
-        atol,
-    )
+    rod = _Rod.checked(section, length, K0, r0, Lambda0, rtol, atol)
     f = _vector("F", F) / rod.force_scale
     cols = np.zeros((9, _NT))
     cols[0:3, 6:9] = np.eye(3)
@@ -546,15 +561,7 @@ def kirchhoff_rod(
         raise ValueError(f"steps must be >= 1, got {steps!r}")
     if int(n_grid) < 2:
         raise ValueError(f"n_grid must be >= 2, got {n_grid!r}")
-    rod = _Rod(
-        section,
-        length,
-        _vector("K0", K0),
-        _vector("r0", r0),
-        _check_rotation(np.eye(3) if Lambda0 is None else Lambda0),
-        float(rtol),
-        float(atol),
-    )
+    rod = _Rod.checked(section, length, K0, r0, Lambda0, rtol, atol)
     f_full = _vector("F", F) / rod.force_scale
     m_full = _vector("M", M) / rod.moment_scale
     scale = max(1.0, float(np.linalg.norm(f_full)), float(np.linalg.norm(m_full)))

@@ -157,10 +157,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             analysis = probe
     principle, principle_reason = choose_principle(rod, bcs, every_load, effects, analysis)
     torsion = _check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
-    if not (
-        free_modal(rod, bcs, every_load, analysis)
-        and not (torsion and rod.shape.kind == "straight")
-    ):
+    if not free_modal(rod, bcs, every_load, analysis, torsion):
         _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
     _check_mass(rod, every_load)
     if principle == "four-field":

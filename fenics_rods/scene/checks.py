@@ -83,11 +83,18 @@ def _rigid_motion_allowed(analysis: Analysis, initial: Initial) -> bool:
     return analysis.type == "dynamic" and initial.state == "reference"
 
 
-def free_modal(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis) -> bool:
+def free_modal(
+    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis, torsion: bool
+) -> bool:
     """A modal analysis of an unsupported, unloaded rod (free-free vibration): its rigid-body
     modes are found at omega = 0. Every rigid motion must carry mass, so a straight rod with
     a twist field (its spin about the axis is massless) is not free."""
-    return analysis.type == "modal" and not loads and all(bc.type == "free" for bc in bcs)
+    return (
+        analysis.type == "modal"
+        and not loads
+        and all(bc.type == "free" for bc in bcs)
+        and not (torsion and rod.shape.kind == "straight")
+    )
 
 
 def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:

@@ -120,16 +120,21 @@ class StaticSolver:
         self.snes = self.problem.solver
         self.snes.setConvergenceHistory(length=1000, reset=True)
         self._updates: list[float] = []
+        self._jacobian_norm: float | None = None
         self.snes.setMonitor(self._monitor)
         self.predictor = True
         self._work = None
 
     def _monitor(self, snes, its: int, fnorm: float) -> None:
-        """Record ||du|| of each Newton update (collective: called on every rank)."""
+        """Record ||du|| of each Newton update and, after the first, ||J||_inf of the step's
+        first Jacobian (collective: called on every rank)."""
         if its == 0:
             self._updates = []
-        else:
-            self._updates.append(float(snes.getSolutionUpdate().norm()))
+            self._jacobian_norm = None
+            return
+        self._updates.append(float(snes.getSolutionUpdate().norm()))
+        if its == 1:
+            self._jacobian_norm = float(snes.getJacobian()[0].norm(PETSc.NormType.INFINITY))
 
     def _residual_norm(self) -> float:
         """||F(u)|| at the current state and load factor (prescribed rows: u - g)."""
@@ -144,18 +149,16 @@ class StaticSolver:
 
         A fourth-order problem's floor grows with the mesh (||J|| ~ EI/h^3): measured 1e-9
         at 64 elements, 1e-5 at 1024, 1.5e-3 at 16384 (elastica), so a fixed absolute floor
-        rejected converged fine-mesh states. u is the last accepted state, not the iterate,
-        so that a blown-up iterate cannot raise its own floor. Never below ``FLOOR``.
+        rejected converged fine-mesh states. J is the step's first Jacobian and u the last
+        accepted state, not the final iterate, so that a blown-up iterate cannot raise its own
+        floor. Never below ``FLOOR``.
         """
-        jac = self.snes.getJacobian()[0]
-        if not jac.assembled:  # converged at the start: no Jacobian was needed
+        if self._jacobian_norm is None:  # converged at the start: no Jacobian was needed
             return FLOOR
         scale = self.model.u.function_space.mesh.comm.allreduce(
             float(np.max(np.abs(start), initial=0.0)), op=MPI.MAX
         )
-        return max(
-            FLOOR, 10 * np.finfo(float).eps * jac.norm(PETSc.NormType.INFINITY) * max(1.0, scale)
-        )
+        return max(FLOOR, 10 * np.finfo(float).eps * self._jacobian_norm * max(1.0, scale))
 
     def _solve_at(self, load_factor: float, start: np.ndarray) -> tuple[bool, int, float, str]:
         """Newton at ``load_factor`` from the predicted iterate in u; ``start`` is the last
