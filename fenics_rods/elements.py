@@ -18,9 +18,9 @@ a plane::
 
 The mixed principle has no psi; instead (always with dim = 3)::
 
-    u[6:9]         a      carrier of the first section axis: e1 = a projected normal to d
-    u[9:12]        a'     its arc-length derivative (a is cubic Hermite like r)
-    u[12:16]       lam    multipliers of the nodal gauge conditions of a (fenics_rods.forms.mixed)
+    u[6:9]         a      carrier of the first section axis at the vertex: e1 = a projected
+                          normal to d (a nodal frame; fenics_rods.forms.mixed)
+    u[9]           k      the twist rate tau = e1'.e2 at the vertex
 
 psi is C1 cubic Hermite like r rather than P1 Lagrange: P1 puts a 2.5e-5 relative error on
 the first torsional frequency at 64 elements (measured), cubic Hermite below 1e-6; the torque
@@ -82,18 +82,14 @@ class Layout:
         return slice(2 * self.dim, 2 * self.dim + 3)
 
     @property
-    def a_s(self) -> slice:
-        return slice(2 * self.dim + 3, 2 * self.dim + 6)
-
-    @property
-    def lam(self) -> slice:
-        return slice(2 * self.dim + 6, 2 * self.dim + 10)
+    def twist_rate(self) -> int:
+        return 2 * self.dim + 3
 
     @property
     def block_size(self) -> int:
         if self.with_frame:
             assert self.dim == 3 and not self.with_twist
-            return 16
+            return 10
         return 2 * self.dim + (2 if self.with_twist else 0)
 
 
@@ -127,7 +123,7 @@ def reference_coordinate(domain: mesh.Mesh) -> fem.Function:
     return xi
 
 
-def _hermite(x: ufl.core.expr.Expr) -> tuple[tuple, tuple, tuple]:
+def hermite(x: ufl.core.expr.Expr | float) -> tuple[tuple, tuple, tuple]:
     """Cubic Hermite shape functions (H00, H10, H01, H11) on [0, 1] and their first and second
     derivatives in x (values and slopes at x = 0 and x = 1)."""
     values = (1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, x**3 - x**2)
@@ -155,6 +151,11 @@ class Centreline:
         r_nodal: P1 nodal position (exact at vertices; for point loads and output).
         r_s_nodal: P1 interpolant of the nodal slopes T q (exact at vertices).
         jacobian: dS/dx, the ratio of arc length to mesh length (1 for straight references).
+        cell_length: |h|, the arc length of the cell.
+        h: the signed arc length S_1 - S_0 from the cell's local vertex 0 to vertex 1.
+        xi: the reference coordinate in the cell (0 at local vertex 0, 1 at vertex 1).
+        r_s_ends: r' at the cell's local vertices 0 and 1 (constant in the cell).
+        r_ss_end: the cell's r'' at its local vertex 1 (one-sided; constant in the cell).
     """
 
     r: ufl.core.expr.Expr
@@ -166,6 +167,10 @@ class Centreline:
     r_s_nodal: ufl.core.expr.Expr
     jacobian: ufl.core.expr.Expr
     cell_length: ufl.core.expr.Expr
+    h: ufl.core.expr.Expr
+    xi: ufl.core.expr.Expr
+    r_s_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
+    r_ss_end: ufl.core.expr.Expr
 
 
 def centreline(
@@ -209,7 +214,7 @@ def centreline(
     rho, q = layout.rho, layout.q
     r0, r1 = offset + frame * vec(u0, rho), offset + frame * vec(u1, rho)
     s0, s1 = columns(t0) * vec(u0, q), columns(t1) * vec(u1, q)
-    (h00, h10, h01, h11), (d00, d10, d01, d11), (e00, e10, e01, e11) = _hermite(xi)
+    (h00, h10, h01, h11), (d00, d10, d01, d11), (e00, e10, e01, e11) = hermite(xi)
 
     r = h00 * r0 + h * h10 * s0 + h01 * r1 + h * h11 * s1
     r_s = (d00 * r0 + d01 * r1) / h + d10 * s0 + d11 * s1
@@ -223,6 +228,8 @@ def centreline(
         t0_, t1_ = u0[layout.psi_s], u1[layout.psi_s]
         psi = h00 * p0 + h * h10 * t0_ + h01 * p1 + h * h11 * t1_
         psi_s = (d00 * p0 + d01 * p1) / h + d10 * t0_ + d11 * t1_
+    # r'' at xi = 1 (second derivatives of the shape functions there: 6, 2, -6, 4)
+    r_ss_end = (6 * r0 - 6 * r1) / h**2 + (2 * s0 + 4 * s1) / h
     return Centreline(
         r=r,
         r_s=r_s,
@@ -233,49 +240,45 @@ def centreline(
         r_s_nodal=columns(basis) * vec(u, q),
         jacobian=abs(h) / mesh_length,
         cell_length=abs(h),
+        h=h,
+        xi=xi,
+        r_s_ends=(s0, s1),
+        r_ss_end=r_ss_end,
     )
 
 
 @dataclass(frozen=True)
-class FrameCarrier:
-    """UFL expressions of the section-axis carrier a (mixed principle).
+class FrameNodes:
+    """The nodal section-frame unknowns of the mixed principle, as UFL expressions.
 
     Attributes:
-        a: cubic Hermite interpolant a(S) of the nodal values and slopes.
-        a_s: a' = da/dS.
-        a_nodal, a_s_nodal: the P1 nodal fields (exact at vertices).
+        a_ends: the axis carrier a at the cell's local vertices 0 and 1 (constant per cell).
+        k_ends: the twist rate k at the cell's local vertices 0 and 1.
+        a_nodal, k_nodal: the P1 nodal fields (exact at vertices).
     """
 
-    a: ufl.core.expr.Expr
-    a_s: ufl.core.expr.Expr
+    a_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
+    k_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
     a_nodal: ufl.core.expr.Expr
-    a_s_nodal: ufl.core.expr.Expr
+    k_nodal: ufl.core.expr.Expr
 
 
-def frame_carrier(
-    u: fem.Function | ufl.core.expr.Expr,
-    layout: Layout,
-    xi: fem.Function,
-    arclength: fem.Function,
-) -> FrameCarrier:
-    """Cubic Hermite interpolant in S of the nodal (a, a') of ``u`` (slopes in physical units)."""
+def frame_nodes(
+    u: fem.Function | ufl.core.expr.Expr, layout: Layout, xi: fem.Function
+) -> FrameNodes:
+    """The nodal (a, k) of ``u`` at both ends of each cell (see :mod:`fenics_rods.forms.mixed`
+    for the interpolation of the frame between them)."""
     domain = xi.function_space.mesh
     du = _cell_jump(u, domain)
     u0 = u - xi * du
     u1 = u0 + du
-    h = _cell_jump(arclength, domain)
 
-    def vec(w: ufl.core.expr.Expr, rng: slice) -> ufl.core.expr.Expr:
-        return ufl.as_vector([w[i] for i in range(rng.start, rng.stop)])
+    def vec(w: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return ufl.as_vector([w[i] for i in range(layout.a.start, layout.a.stop)])
 
-    a0, a1 = vec(u0, layout.a), vec(u1, layout.a)
-    s0, s1 = vec(u0, layout.a_s), vec(u1, layout.a_s)
-    (h00, h10, h01, h11), (d00, d10, d01, d11), _ = _hermite(xi)
-    return FrameCarrier(
-        a=h00 * a0 + h * h10 * s0 + h01 * a1 + h * h11 * s1,
-        a_s=(d00 * a0 + d01 * a1) / h + d10 * s0 + d11 * s1,
-        a_nodal=vec(u, layout.a),
-        a_s_nodal=vec(u, layout.a_s),
+    k = layout.twist_rate
+    return FrameNodes(
+        a_ends=(vec(u0), vec(u1)), k_ends=(u0[k], u1[k]), a_nodal=vec(u), k_nodal=u[k]
     )
 
 

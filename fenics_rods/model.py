@@ -279,6 +279,15 @@ class FourFieldStatics:
         v, dw = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         return ufl.derivative(ufl.derivative(energy, w, v), w, dw)
 
+    def metric_form(self) -> ufl.Form:
+        """int Dr[w] . Dr[v] dS: the metric of centreline displacements (no density), for
+        the lowest eigenvalues of the stability check and the regularisation of Newton."""
+        degree = max(6, self.quadrature.degree)
+        dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": degree})
+        w, v = ufl.TrialFunction(self.space), ufl.TestFunction(self.space)
+        line_w, line_v = self.line_of(w, linear=True), self.line_of(v, linear=True)
+        return ufl.dot(line_w.r, line_v.r) * self.line.jacobian * dx
+
     def motion_measures(self, mode: fem.Function, inertia: kinetic.Inertia) -> dict[str, ufl.Form]:
         """Mass-weighted squares of a mode's motion: along the tangent, across it, and twist.
 
@@ -390,21 +399,22 @@ class FourFieldStatics:
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         energy = self.kinetic_energy(velocity, inertia)
         momentum = ufl.derivative(energy, velocity, v)
-        residual = (
+        inertial = (
             ufl.derivative(momentum, self.u, velocity)
             + ufl.derivative(momentum, velocity, acceleration)
             - ufl.derivative(energy, self.u, v)
-            + self.residual
         )
         if damping is not None:
-            residual = residual + self.damping_work([(1.0, velocity)], v, inertia, damping)
+            inertial = inertial + self.damping_work([(1.0, velocity)], v, inertia, damping)
         v_shift, a_shift = shifts
+        # the static part's own Jacobian (a model may write it through pointwise derivatives)
         jacobian = (
-            ufl.derivative(residual, self.u, du)
-            + v_shift * ufl.derivative(residual, velocity, du)
-            + a_shift * ufl.derivative(residual, acceleration, du)
+            ufl.derivative(inertial, self.u, du)
+            + self.jacobian
+            + v_shift * ufl.derivative(inertial, velocity, du)
+            + a_shift * ufl.derivative(inertial, acceleration, du)
         )
-        return residual, jacobian
+        return inertial + self.residual, jacobian
 
     def work_of_dead_forces(self) -> ufl.Form:
         """int f.(r - r0) + sum F.(r(end) - r0(end)): the work of the dead forces (at lambda)."""
@@ -453,6 +463,23 @@ class FourFieldStatics:
     def shaken(self) -> bool:
         """Whether any support has a prescribed motion."""
         return any(s.amplitude is not None for s in self.supports.values())
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the load factor acts: a load, or a support that moves to a target."""
+        return bool(self.load_specs) or any(s.moves for s in self.supports.values())
+
+    @property
+    def frame_turn_rate(self) -> float:
+        """How fast the prescribed section frames turn with the load factor [rad per unit]:
+        the bound the load stepping divides by to keep each step's turn small (a frame turned
+        by Phi and by Phi - 2 pi is the same target, so a model with section frames must not
+        be asked to turn one by more than a fraction of a turn at once). 0 without frames: the
+        twist psi of the four-field model is a scalar field, and r' at a clamp is set exactly
+        along its great circle."""
+        if not self.layout.with_frame:
+            return 0.0
+        return max((s.turn_rate for s in self.supports.values()), default=0.0)
 
     def set_load_factor(self, load_factor: float) -> None:
         """Scale loads by ``load_factor`` and move prescribed ends to that fraction of the way."""

@@ -1,16 +1,16 @@
-"""The discretised joint (mixed) model of general rods: section frame, gauge multipliers, loads.
+"""The discretised joint (mixed) model of general rods: nodal section frames, gauge, loads.
 
 The DOLFINx side of :mod:`fenics_rods.forms.mixed`. It shares the centreline, the supports,
 load stepping and the results of :class:`~fenics_rods.model.FourFieldStatics` (and its modal
 and generalised-alpha forms, which see only the residual and the kinetic energy) and replaces
-the twist field psi by the section-axis carrier a with its nodal gauge multipliers.
+the twist field psi by the nodal section axis carrier a and the nodal twist rate k.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import ufl
-from dolfinx import default_scalar_type, fem, la
+from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import elements, kinematics
@@ -41,6 +41,9 @@ class MixedStatics(FourFieldStatics):
     """
 
     principle = "mixed"
+    #: a clamp's section turned by a step, applied before Newton, puts the whole turn into
+    #: its neighbouring cell; lifted, Newton's first step spreads it along the rod
+    lift_supports = True
 
     def __init__(
         self,
@@ -68,19 +71,9 @@ class MixedStatics(FourFieldStatics):
         layout = elements.Layout(3, with_twist=False, with_frame=True)
         self._set_up(rod, layout, supports, mass_per_length, None)
         domain = rod.mesh
-        # the gauge multipliers make a saddle point: PETSc's own LU (no pivoting) meets zero
-        # pivots there (measured), MUMPS pivots; its delayed pivots overran MUMPS's default
-        # workspace on the straight reference (INFOG(1) = -9, measured): 200 % more. MUMPS
-        # orders the matrix itself ("external"): the serial default's RCM permutation, handed
-        # to MUMPS as a user ordering, failed its analysis on a closed ring (INFOG(1) = -4).
-        self.solver_defaults = {
-            "pc_factor_mat_solver_type": "mumps",
-            "pc_factor_mat_ordering_type": "external",
-            "mat_mumps_icntl_14": 200,
-        }
-        # The Jacobian of the frame-based energy is ~3.4 MB of C: gcc -O2 takes ~70 s on it
-        # (-O1 63 s), -O0 8 s for assembly ~3x slower (measured, 2-core Xeon). Compiling is
-        # paid per form and machine, so fast compilation is the default.
+        # the Jacobian's kernel is ~2.6 MB of C (README, "Which principle"): gcc -O0 compiles it
+        # in ~10 s, -O1 in ~45 s for assembly 3.5x faster; compiling is paid once per form and
+        # machine (JIT cache), so fast compilation is the default
         self.jit_options = {"cffi_extra_compile_args": ["-O0", "-g0"]}
 
         def const(value: float) -> fem.Constant:
@@ -90,47 +83,56 @@ class MixedStatics(FourFieldStatics):
         self.load_specs = list(load_specs)
         self.quadrature = quadrature
         self.line = self.line_of(self.u)
-        self.carrier = elements.frame_carrier(self.u, layout, self.xi, rod.cell_arclength)
-        self.strain = mixed.strains(self.line, self.carrier)
+        self.nodes = elements.frame_nodes(self.u, layout, self.xi)
+        args = mixed.Arguments.of(self.line, self.nodes)
+        self.triad = mixed.section_frame(args, self.line.xi, self.line.h)
+        self.strain = mixed.strains(args, self.triad)
         # the strains of the discretised stress-free shape (exactly an equilibrium)
         self.reference_state = fem.Function(self.space, name="reference")
         self.reference_state.x.array[:] = self.u.x.array
         self.ref_strain = None
         if self.shaped:
-            ref_line = self.line_of(self.reference_state)
-            ref_carrier = elements.frame_carrier(
-                self.reference_state, layout, self.xi, rod.cell_arclength
+            ref_args = mixed.Arguments.of(
+                self.line_of(self.reference_state),
+                elements.frame_nodes(self.reference_state, layout, self.xi),
             )
-            self.ref_strain = mixed.strains(ref_line, ref_carrier)
+            ref_frame = mixed.section_frame(ref_args, self.line.xi, self.line.h)
+            self.ref_strain = mixed.strains(ref_args, ref_frame)
 
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
         jac = self.line.jacobian
         eps = self.strain.eps - (self.ref_strain.eps if self.ref_strain is not None else 0)
-        bending = mixed.bending_torsion_energy(self.strain, self.ref_strain, self.section)
         stiffest = ufl.min_value(self.section.EI1, self.section.EI2)
-        self.energy_parts = {
-            "bending+torsion": bending * jac * dx,
-            "axial": four_field.axial_energy_form(
-                eps, self.section.EA, stiffest, self.line, domain, quadrature
-            ),
-        }
-        self.energy = self.energy_parts["bending+torsion"] + self.energy_parts["axial"]
-
-        # gauge conditions at the vertices (vertex quadrature), scaled like the torsional
-        # stiffness of a cell so that the saddle-point blocks are of one magnitude
+        # the gauge energy of the nodal carriers at the vertices (vertex rule), scaled like
+        # the torsional stiffness of a cell so that its block is of the physical magnitude
         dxv = ufl.Measure(
             "dx", domain=domain, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1}
         )
-        lam = ufl.as_vector([self.u[i] for i in range(layout.lam.start, layout.lam.stop)])
-        scale = self.section.GJ / self.line.cell_length**2
-        self.gauge = mixed.gauge_conditions(self.line, self.carrier)
-        constraint = scale * ufl.dot(lam, self.gauge) * self.line.cell_length * dxv
+        gauge = mixed.gauge_energy(self.line.r_s_nodal, self.nodes.a_nodal)
+        density, gradient, hessian = mixed.bending_torsion_derivatives(
+            args, self.line.xi, self.line.h, self.ref_strain, self.section
+        )
+        self.energy_parts = {
+            "bending+torsion": density * jac * dx,
+            "axial": four_field.axial_energy_form(
+                eps, self.section.EA, stiffest, self.line, domain, quadrature
+            ),
+            "gauge": self.section.GJ / self.line.cell_length**2 * gauge * dxv,
+        }
+        self.energy = sum(self.energy_parts.values())
 
-        v = ufl.TestFunction(self.space)
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         work = self._external_work(load_specs, v, quadrature.degree)
         self.external_work = work
-        self.residual = ufl.derivative(self.energy + constraint, self.u, v) - work
-        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
+        # the bending-torsion part through its pointwise derivatives (fenics_rods.forms.mixed);
+        # the arguments are affine in u, so their variations are their derivatives
+        z = args.vector()
+        z_v, z_du = ufl.derivative(z, self.u, v), ufl.derivative(z, self.u, du)
+        rest = ufl.derivative(self.energy_parts["axial"] + self.energy_parts["gauge"], self.u, v)
+        self.residual = ufl.dot(gradient, z_v) * jac * dx + rest - work
+        self.jacobian = ufl.dot(z_v, hessian * z_du) * jac * dx + ufl.derivative(
+            rest - work, self.u, du
+        )
 
     # -- reference ------------------------------------------------------------------------
     def _reference_frames(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -151,41 +153,101 @@ class MixedStatics(FourFieldStatics):
         return self._reference_frames(np.array([s]))[0][0]
 
     def _set_reference(self) -> None:
-        """r, r' as in the four-field model; a = e1, a' = e1' (the gauge), lam = 0.
-
-        The discrete gauge condition (a.r')' = 0 uses the vertex mean of the interpolant's r'',
-        which differs from the curve's at O(h^2): a' is corrected along r' to satisfy it
-        exactly, so that the stress-free shape is an equilibrium of the discrete problem.
-        """
+        """r, r' as in the four-field model; a = e1 and k = the natural twist rate K3 of the
+        stress-free shape's frame at the vertices (the frame turned by a constant angle keeps
+        its twist rate)."""
         super()._set_reference()
         s = self.rod.arclength.x.array
-        e1, de1 = self._reference_frames(s)
+        e1, _ = self._reference_frames(s)
         values = self.u.x.array.reshape(-1, self.layout.block_size)
         values[:, self.layout.a] = e1
-        values[:, self.layout.a_s] = de1
-        values[:, self.layout.lam] = 0.0
+        values[:, self.layout.twist_rate] = self.rod.curve.curvature(s)[:, 2]
         self.u.x.scatter_forward()
-        if not np.any(de1):
-            return
-        domain = self.rod.mesh
-        dxv = ufl.Measure(
-            "dx", domain=domain, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1}
-        )
-        line = self.line_of(self.u)
-        w = ufl.TestFunction(self.rod.arclength.function_space)
-        a = ufl.as_vector([self.u[i] for i in range(self.layout.a.start, self.layout.a.stop)])
-        h = line.cell_length
-        sums = []
-        for integrand in (ufl.dot(a, line.r_ss), 1.0):
-            vec = fem.assemble_vector(fem.form(integrand * w * h * dxv))
-            vec.scatter_reverse(la.InsertMode.add)
-            vec.scatter_forward()
-            sums.append(vec.array)
-        mean_a_rss = sums[0] / sums[1]
-        slope = self.nodal_slopes()
-        gap = np.einsum("ni,ni->n", values[:, self.layout.a_s], slope) + mean_a_rss
-        values[:, self.layout.a_s] -= (gap / np.einsum("ni,ni->n", slope, slope))[:, None] * slope
-        self.u.x.scatter_forward()
+
+    # -- state checks -----------------------------------------------------------------------
+    def state_check(self) -> str | None:
+        """The four-field model's checks, and two of the section frame:
+
+        - a cell whose section turns by more than a quarter turn relative to its neighbour
+          (|alpha| > pi/2): the drill angle is an atan2, defined modulo 2 pi, so such a cell is
+          near the ambiguity and the mesh does not resolve the twist;
+        - a vertex frame turned by more than 135 degrees since the last accepted state: the
+          load step jumped (a turn of the whole rod's twist by 2 pi, or a snap to another
+          equilibrium), which the step cut resolves or the solver reports.
+        """
+        refused = super().state_check()
+        if refused is not None:
+            return refused
+        if not hasattr(self, "_alpha_form"):
+            cells = fem.functionspace(self.rod.mesh, ("DG", 0))
+            w = ufl.TestFunction(cells)
+            dx = ufl.Measure("dx", domain=self.rod.mesh, metadata={"quadrature_degree": 0})
+            self._alpha_form = fem.form(
+                abs(self.triad.alpha) * w * dx, jit_options=self.jit_options
+            )
+            self._owned_cells = cells.dofmap.index_map.size_local
+            self._cell_size = fem.assemble_vector(fem.form(w * dx)).array[: self._owned_cells]
+        owned = self._owned_cells
+        values = fem.assemble_vector(self._alpha_form).array[:owned] / self._cell_size
+        comm = self.rod.comm
+        worst = comm.allreduce(float(np.max(values, initial=0.0)), op=MPI.MAX)
+        if worst > np.pi / 2:
+            return (
+                f"a cell's section turns by {worst:.2f} rad relative to its neighbour (more than "
+                "a quarter turn): the mesh does not resolve the twist; use more elements"
+            )
+        previous = getattr(self, "_accepted_frames", None)
+        if previous is not None:
+            turned = self._frame_turn(previous)
+            if turned > 0.75 * np.pi:
+                return (
+                    f"a section frame turned by {turned:.2f} rad in one load step: the state "
+                    "jumped (a lost or gained turn of twist, or a snap to another equilibrium)"
+                )
+        return None
+
+    def _frames(self) -> np.ndarray:
+        """Owned vertex frames [e1 | e2 | d], shape (n, 3, 3)."""
+        nodal = self.nodal_arrays()
+        d, e1 = nodal["d"], nodal["e1"]
+        return np.stack([e1, np.cross(d, e1), d], axis=2)
+
+    def _frame_turn(self, previous: np.ndarray) -> float:
+        """The largest rotation angle of a vertex frame from ``previous`` to now (all ranks)."""
+        now = self._frames()
+        trace = np.einsum("nij,nij->n", now, previous)  # tr(F_now F_previous^T)
+        angle = np.arccos(np.clip((trace - 1) / 2, -1.0, 1.0))
+        return self.rod.comm.allreduce(float(np.max(angle, initial=0.0)), op=MPI.MAX)
+
+    def accept_state(self) -> None:
+        """Remember the current state's frames: the next state check compares with them."""
+        self._accepted_frames = self._frames()
+
+    # -- Newton ---------------------------------------------------------------------------
+    def correct_step(self, x, y) -> bool:
+        """Make the Newton update x - y land on the gauge: each nodal carrier a is replaced by
+        the axis it stands for, E = (a - (a.d) d)/|...| (module forms.mixed).
+
+        The frame, hence every strain, sees only E, so the corrected iterate is the same
+        physical state; its gauge energy and gradient vanish, so Newton's next step is not
+        spent on the gauge. ``x``, ``y``: the PETSc vectors of the iterate and the step (owned
+        blocks; a Dirichlet row keeps its prescribed value).
+        """
+        bs, lay = self.layout.block_size, self.layout
+        new = (x.array_r - y.array_r).reshape(-1, bs)
+        nloc = new.shape[0]
+        basis = self.basis.x.array.reshape(-1, 3, 3)[:nloc]
+        slope = np.einsum("nij,nj->ni", basis, new[:, lay.q])
+        d = slope / np.linalg.norm(slope, axis=1)[:, None]
+        a = new[:, lay.a]
+        p = a - np.einsum("ni,ni->n", a, d)[:, None] * d
+        norm = np.linalg.norm(p, axis=1)
+        if not np.all(np.isfinite(norm)) or np.any(norm == 0):
+            return False  # a blown-up iterate: left to the solver's tests
+        projected = p / norm[:, None]
+        step = y.array.reshape(-1, bs)
+        step[:, lay.a] = x.array_r.reshape(-1, bs)[:, lay.a] - projected
+        return True
 
     # -- loads ------------------------------------------------------------------------------
     def _external_work(
@@ -207,7 +269,7 @@ class MixedStatics(FourFieldStatics):
         work = super()._external_work(forces, v, degree, line)
         domain = self.rod.mesh
         dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": degree})
-        frame = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
+        frame = mixed.nodal_frame(self.line.r_s_nodal, self.nodes.a_nodal)
 
         def vary(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
             return ufl.derivative(e, self.u, v)
@@ -249,7 +311,7 @@ class MixedStatics(FourFieldStatics):
         r_dot = ufl.derivative(line.r, self.u, velocity)
         d = kinematics.director(line.r_s)
         w_perp = ufl.cross(d, ufl.derivative(d, self.u, velocity))
-        e1, e2 = mixed.section_axes(d, self.carrier.a)
+        e1, e2 = self.triad.e1, self.triad.e2
         density = kinetic.mixed_kinetic_energy_density(inertia, r_dot, w_perp, e1, e2)
         return density * line.jacobian * dx
 
@@ -295,7 +357,7 @@ class MixedStatics(FourFieldStatics):
         m (interpolated at the vertices from a cell: r'' jumps there at O(h^2))."""
         out = super().output_expressions()
         out.pop("twist")
-        e1, e2, _ = mixed.nodal_frame(self.line.r_s_nodal, self.carrier.a_nodal)
+        e1, e2, _ = mixed.nodal_frame(self.line.r_s_nodal, self.nodes.a_nodal)
         return out | {"e1": e1, "e2": e2, "moment": self.contact_moment()}
 
     def contact_moment(self) -> ufl.core.expr.Expr:
@@ -311,9 +373,8 @@ class MixedStatics(FourFieldStatics):
         k1, k2, tau = st.K1, st.K2, st.tau
         if ref is not None:
             k1, k2, tau = k1 - ref.K1, k2 - ref.K2, tau - ref.tau
-        d = kinematics.director(self.line.r_s)
-        e1, e2 = mixed.section_axes(d, self.carrier.a)
-        return sec.EI1 * k1 * e1 + sec.EI2 * k2 * e2 + sec.GJ * tau * d
+        f = self.triad
+        return sec.EI1 * k1 * f.e1 + sec.EI2 * k2 * f.e2 + sec.GJ * tau * f.d
 
     def multipliers(self) -> dict[str, ufl.core.expr.Expr]:
         """mu and eta of eq-mixed-action, eliminated here (the director triad satisfies both

@@ -24,6 +24,7 @@ from fenics_rods.model_mixed import MixedStatics
 from fenics_rods.resultants import Resultants
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
+from fenics_rods.solvers.stability import StabilityCheck
 from fenics_rods.solvers.statics import StaticResult, StaticSolver, StepRecord
 
 log = logging.getLogger(__name__)
@@ -62,8 +63,22 @@ def model_report(scene: Scene) -> dict:
         "elements": scene.rod.elements,
         "axial_strain": scene.discretisation.axial,
         "quadrature_degree": scene.discretisation.quadrature_degree,
+        "stability": _stability_report(scene),
         "notes": notes,
     }
+
+
+def _stability_report(scene: Scene) -> str:
+    """Whether and when the stability of the equilibrium is computed (for `check`)."""
+    when = scene.analysis.stability
+    if when == "off" or (scene.analysis.type == "modal" and not scene.prestressed):
+        return (
+            'not computed (analysis.stability = "off")'
+            if when == "off"
+            else ("not computed: the modes are about the reference state")
+        )
+    what = "the final state" if when == "final" else "every accepted load step"
+    return f"computed for {what}: negative eigenvalues of the tangent stiffness (inertia)"
 
 
 #: what summary.json reports of the tip (e1, e2: the section axes, mixed principle)
@@ -77,16 +92,19 @@ def _mixed_report(scene: Scene) -> dict:
         "principle_reason": scene.principle_reason,
         "fields": [
             "r (cubic Hermite in arc length: nodal r and r' in P1)",
-            "section axis carrier a (cubic Hermite: nodal a and a' in P1); e3 = d, e1 = a "
-            "projected normal to d, e2 = d x e1 (Kirchhoff's constraint and psi' = Omega.E3 "
-            "hold by construction: eta and mu are not fields)",
-            "4 multipliers per vertex of the gauge conditions of a",
+            "nodal section frames: e3 = d, e1 = the axis carrier a projected normal to d "
+            "(P1, its length and its part along d fixed by a gauge energy that vanishes at "
+            "the solution), e2 = d x e1",
+            "nodal twist rate k (P1); in a cell the frame is the no-drill rotation from its "
+            "first vertex turned by a cubic drill angle (Kirchhoff's constraint and "
+            "psi' = Omega.E3 hold by construction: eta and mu are not fields)",
         ],
         "dofs": (scene.rod.elements + 1) * layout.block_size,
         "planar": False,
         "elements": scene.rod.elements,
         "axial_strain": scene.discretisation.axial,
         "quadrature_degree": scene.discretisation.quadrature_degree,
+        "stability": _stability_report(scene),
         "notes": [],
     }
 
@@ -227,7 +245,20 @@ def run(
         outcome.build_time = build_time
         return outcome
     static_options, modal_options = _split_options(scene.petsc_options)
-    solver = StaticSolver(model, static_options)
+    # modes about the reference state: nothing to solve statically (and an unsupported rod's
+    # singular stiffness must never be factorised)
+    solver = (
+        static_solver(scene, model, static_options)
+        if scene.analysis.type == "static" or scene.prestressed
+        else None
+    )
+    check_stability = solver is not None and scene.analysis.stability != "off"
+    stability = (
+        StabilityCheck(model.jacobian, model.metric_form(), model.bcs, 3, model.jit_options)
+        if check_stability
+        else None
+    )
+    step_stability: list[dict] = []
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
     resultants = Resultants(model) if scene.output.resultants else None
     writer = None
@@ -244,11 +275,17 @@ def run(
             resultants.update()
         if writer is not None:
             writer.write(rec.load_factor)
+        if stability is not None and scene.analysis.stability == "steps":
+            step_stability.append(stability().as_dict())
 
     try:
-        result = solver.solve(
-            scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
-        )
+        if solver is None:
+            log.info("no loads and no moving supports: the modes are about the reference state")
+            result = StaticResult(True, [], 0, 0, 0.0, 0.0, "nothing to solve statically")
+        else:
+            result = solver.solve(
+                scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
+            )
     except BaseException:
         if writer is not None:
             writer.close()
@@ -256,14 +293,25 @@ def run(
             stage.discard()
         raise
     finally:
-        solver.destroy()
+        if solver is not None:
+            solver.destroy()
     if writer is not None:
         writer.close()
+    final_stability = None
+    if stability is not None:
+        if result.converged:
+            final_stability = step_stability[-1] if step_stability else stability().as_dict()
+        stability.destroy()
 
     history = []
     for i, rec in enumerate(result.steps, start=1):
         row = _tip_row(rec)
         row["step"] = i
+        if step_stability:
+            row["stable"] = step_stability[i - 1]["stable"]
+            row["negative_eigenvalues"] = step_stability[i - 1]["negative_eigenvalues"]
+            lowest = step_stability[i - 1]["lowest_eigenvalues"]
+            row["lowest_eigenvalue"] = lowest[0] if lowest else None
         history.append(row)
     tip = model.end_state("end")
     summary = {
@@ -273,6 +321,7 @@ def run(
         "tip": {k: tip[k] for k in _TIP_KEYS if k in tip},
         "newton_iterations": result.newton_iterations,
         "rejected_steps": result.rejected_steps,
+        "load_stepping": result.note or "as asked for",
         "load_steps": [
             {
                 "load_factor": r.load_factor,
@@ -290,6 +339,16 @@ def run(
         "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
         "scene": scene.describe(),
     }
+    if final_stability is not None:
+        summary["stability"] = final_stability
+        if not final_stability["stable"]:
+            n_neg = final_stability["negative_eigenvalues"]
+            what = f"{n_neg} unstable mode(s)" if n_neg else "a neutral direction"
+            log.warning(
+                "the final state is an UNSTABLE equilibrium: the tangent stiffness has %s "
+                "(summary.json: stability)",
+                what,
+            )
     if resultants is not None:
         resultants.update()
         summary["resultants"] = resultants.at_ends()
@@ -303,6 +362,7 @@ def run(
             summary["converged"], summary["message"] = False, str(err)
         else:
             summary["wall_time_s"]["modes"] = modal.solve_time
+            summary["wall_time_s"]["jit"] += modal.jit_time
         summary["wall_time_s"]["total"] = time.perf_counter() - t_start
     files: dict[str, Path] = {}
     if stage is not None:
@@ -324,6 +384,21 @@ def run(
         )
         files = {n: out / n for n in names}
     return RunResult(converged, model, result, summary, history, files, build_time)
+
+
+#: pseudo-transient continuation of a rod that may rotate about a pin: the regularisation
+#: c = PTC_FACTOR ||F|| / L^2 per unit of the metric int |dr|^2 dS (a first pseudo time step
+#: that turns the free rotation by ~0.1 rad; fenics_rods.solvers.statics)
+PTC_FACTOR = 10.0
+
+
+def static_solver(scene: Scene, model: FourFieldStatics, options: dict) -> StaticSolver:
+    """The static solver of a scene: regularised by pseudo-transient continuation when its
+    supports leave a rigid rotation free (Scene.free_rotation)."""
+    regularisation = None
+    if scene.free_rotation:
+        regularisation = (model.metric_form(), PTC_FACTOR / model.rod.curve.length**2)
+    return StaticSolver(model, options, regularisation)
 
 
 def _run_dynamic(
@@ -412,10 +487,13 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         target=-scale if free else 0.0,
     )
     placeholder = fem.Function(model.space)
-    shares = mode_fractions(modal.modes, placeholder, model.motion_measures(placeholder, inertia))
-    prestressed = bool(scene.loads) or any(
-        bc.position is not None or bc.direction is not None or bc.twist for bc in scene.bcs
-    )
+    t_jit = time.perf_counter()
+    measures = {
+        name: fem.form(m) for name, m in model.motion_measures(placeholder, inertia).items()
+    }
+    modal.jit_time += time.perf_counter() - t_jit
+    shares = mode_fractions(modal.modes, placeholder, measures)
+    prestressed = scene.prestressed
     omega = modal.omega
     if free:  # rigid-body modes: omega^2 is round-off (of either sign), omega is 0
         omega = np.where(np.abs(modal.omega_squared) < RIGID * scale, 0.0, omega)

@@ -79,6 +79,29 @@ class EndSupport:
         if self.twist is not None:
             self.twist.value = lam * self.goal_twist
 
+    @property
+    def moves(self) -> bool:
+        """Whether the load factor moves this support (a target position, direction, twist or
+        rotation)."""
+        return (
+            not np.array_equal(self.start_position, self.goal_position)
+            or not np.array_equal(self.start_direction, self.goal_direction)
+            or self.goal_twist != 0.0
+            or (self.rotation is not None and bool(np.any(self.rotation)))
+        )
+
+    @property
+    def turn_rate(self) -> float:
+        """A bound on the angle the prescribed frame of a clamp turns by per unit load factor
+        [rad]: |theta| for a rotation, else the great-circle angle of the direction plus the
+        twist (0 for a pin)."""
+        if self.type != "clamped":
+            return 0.0
+        if self.rotation is not None:
+            return float(np.linalg.norm(self.rotation))
+        cos = np.clip(np.dot(self.start_direction, self.goal_direction), -1.0, 1.0)
+        return float(np.arccos(cos)) + abs(self.goal_twist)
+
     def shake(self, times: list[float], frame: np.ndarray, offset: np.ndarray) -> None:
         """Prescribed harmonic motion: position p0 + A mean_k sin(2 pi f t_k).
 
@@ -113,8 +136,7 @@ def end_support(
 
     A pin fixes rho; a clamp also fixes q[1:] (the direction of r', not its length |r'| =
     q[0]: the axial strain at a clamp is free) and, with a twist field, psi; with a section
-    frame (``reference_axis`` given), the axis carrier a and the multipliers of its two value
-    conditions, which a fixed a satisfies identically (their rows would be zero).
+    frame (``reference_axis`` given), the axis carrier a (not the twist rate).
     """
     if support.type == "free":
         return None
@@ -134,9 +156,6 @@ def end_support(
             dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
             bcs.append(fem.dirichletbc(c, dofs, space.sub(i)))
             axis.append(c)
-        for i in range(layout.lam.start, layout.lam.start + 2):
-            dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
-            bcs.append(fem.dirichletbc(default_scalar_type(0.0), dofs, space.sub(i)))
     if support.type == "clamped":
         for i in range(layout.q.start + 1, layout.q.stop):
             dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)

@@ -3,12 +3,16 @@
 # DOLFINx 0.11 (PyPI wheel dolfinx-solver-real), pyvista, pytest and ruff,
 # plus the system libraries they need at run time.
 #
-# Idempotent: a second run with an unchanged pyproject.toml does no pip work.
+# Idempotent: a second run with unchanged pyproject.toml and constraints does no pip work.
 #
 # Environment:
 #   PYTHON            interpreter to build the venv with (must be >= 3.12)
 #   FENICS_RODS_VENV  venv path (default: <repo>/.venv; relative paths are
 #                     taken relative to the directory you run this from)
+#   FENICS_RODS_CONSTRAINTS
+#                     pip constraints file (default: <repo>/constraints.txt, the
+#                     versions the suite passed with); "none" installs the newest
+#                     versions pyproject.toml allows
 set -euo pipefail
 
 say() { printf '[setup] %s\n' "$*"; }
@@ -144,15 +148,29 @@ if [[ ! -e $venv ]]; then
     created=1
 fi
 
+constraints=${FENICS_RODS_CONSTRAINTS:-$repo_root/constraints.txt}
+pip_constraints=()
+if [[ $constraints == none ]]; then
+    say "constraints: none (the newest versions pyproject.toml allows; untested)"
+else
+    [[ -f $constraints ]] || die "FENICS_RODS_CONSTRAINTS=$constraints is not a file (or use none)."
+    say "constraints: $constraints (the tested versions)"
+    pip_constraints=(-c "$constraints")
+fi
+
 stamp=$venv/.fenics_rods-stamp
-want=$("$venv/bin/python" -c 'import hashlib, sys; print(hashlib.sha256(open(sys.argv[1], "rb").read()).hexdigest())' pyproject.toml)
+want=$("$venv/bin/python" -c '
+import hashlib, sys
+digest = hashlib.sha256(open(sys.argv[1], "rb").read())
+digest.update(open(sys.argv[2], "rb").read() if sys.argv[2] != "none" else b"none")
+print(digest.hexdigest())' pyproject.toml "$constraints")
 have=$(cat -- "$stamp" 2>/dev/null || true)
 if ((created == 0)) && [[ $want == "$have" ]]; then
-    say "packages: up to date (pyproject.toml unchanged)"
+    say "packages: up to date (pyproject.toml and constraints unchanged)"
 else
     say "packages: pip install -e .[dolfinx,render,geometry,dev] (first time takes a few minutes)"
     rm -f -- "$stamp"
-    "$venv/bin/python" -m pip install -qq -e ".[dolfinx,render,geometry,dev]"
+    "$venv/bin/python" -m pip install -qq "${pip_constraints[@]}" -e ".[dolfinx,render,geometry,dev]"
     printf '%s\n' "$want" >"$stamp"
 fi
 

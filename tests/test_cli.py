@@ -67,7 +67,7 @@ BAD = {
 }
 GOOD_ROD = "[rod]\nlength = 1.0\nelements = 4\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
 BAD |= {
-    "rigid-body mode": (GOOD_ROD + "[[bc]]\nend = 'start'\ntype = 'pinned'\n", "bc"),
+    "rigid-body mode": (GOOD_ROD + "[[bc]]\nend = 'start'\ntype = 'free'\n", "bc"),
     "moment out of plane": (
         GOOD_ROD
         + "[[bc]]\nend = 'start'\ntype = 'clamped'\n"
@@ -163,7 +163,7 @@ def test_check_and_run_report_the_mixed_principle(tmp_path):
     report = json.loads(proc.stdout)["model"]
     assert report["principle"] == "mixed"
     assert "EI2" in report["principle_reason"] or "curved" in report["principle_reason"]
-    assert report["dofs"] == 25 * 16
+    assert report["dofs"] == 25 * 10  # r, r', the nodal axis carrier a and twist rate k
     out = tmp_path / "out"
     proc = cli("run", str(scene), "--out", str(out))
     assert proc.returncode == 0, proc.stderr

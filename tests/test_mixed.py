@@ -246,14 +246,13 @@ def test_rigid_rotation_leaves_the_strains_unchanged() -> None:
     new[:, lay.q] = np.einsum(
         "nji,jk,nk->ni", basis, q, np.einsum("nij,nj->ni", basis, old[:, lay.q])
     )
-    new[:, lay.a] = old[:, lay.a] @ q.T
-    new[:, lay.a_s] = old[:, lay.a_s] @ q.T
+    new[:, lay.a] = old[:, lay.a] @ q.T  # the twist rate is a scalar: unchanged
     rotated.x.scatter_forward()
 
     def strains(u):
         line = model.line_of(u)
-        carrier = elements.frame_carrier(u, lay, model.xi, model.rod.arclength)
-        st = mixed.strains(line, carrier)
+        args = mixed.Arguments.of(line, elements.frame_nodes(u, lay, model.xi))
+        st = mixed.strains(args, mixed.section_frame(args, line.xi, line.h))
         return ufl.as_vector([st.eps, st.K1, st.K2, st.tau])
 
     dx = ufl.Measure("dx", domain=model.rod.mesh, metadata={"quadrature_degree": 4})

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from scenes import cantilever, run_cli_scene
+from scenes import cantilever, cli, run_cli_scene
 
 from fenics_rods.references.beams import (
     axial_clamped_free,
@@ -129,13 +130,37 @@ def test_modal_run_from_the_cli(tmp_path):
     assert Path(out / "modes.csv").read_text().count("\n") == 5
 
 
+#: options SLEPc cannot converge with on any machine: one Krylov-Schur pass over a subspace
+#: of dimension 7 for 6 modes leaves Ritz residuals of at least ~1e-30 of the eigenvalues (the
+#: polynomial error of a 7-dimensional Krylov space from a random start), far above a
+#: relative tolerance of 1e-300 (measured: with eps_max_it = 1 and eps_tol = 1e-14 one machine
+#: converged all 6 modes; with 1e-300 but the default subspace of 21 and two passes, 4 of the
+#: 6 residual estimates underflowed and converged here)
+UNREACHABLE = {"eps_max_it": 1, "eps_ncv": 7, "eps_tol": 1e-300}
+
+
+def test_unreachable_modal_tolerance_does_not_converge():
+    """The premise of the next test, checked on its own: these options fail in SLEPc."""
+    from fenics_rods.errors import ConvergenceError
+    from fenics_rods.runner import build_model, section_inertia
+    from fenics_rods.solvers.modal import solve_modes
+
+    scene = parse_scene(
+        cantilever(16, rod={"inertia": {"rhoA": 1.0}}, analysis={"type": "modal", "modes": 6})
+    )
+    model = build_model(scene)
+    mass = model.mass_form(section_inertia(scene, model.rod.mesh))
+    with pytest.raises(ConvergenceError, match="SLEPc converged [0-5] of 6"):
+        solve_modes(model.jacobian, mass, model.bcs, model.space, 6, UNREACHABLE)
+
+
 def test_unconverged_modes_are_reported_not_raised(tmp_path):
-    """SLEPc capped at one iteration: converged false with the reason, files still written."""
+    """SLEPc cannot converge: converged false with the reason, files still written."""
     data = cantilever(
         16,
         rod={"inertia": {"rhoA": 1.0}},
         analysis={"type": "modal", "modes": 6},
-        solver={"eps_max_it": 1, "eps_tol": 1e-14},
+        solver=UNREACHABLE,
     )
     result = run(parse_scene(data), out_dir=tmp_path / "out")
     assert not result.converged
@@ -152,6 +177,7 @@ def test_free_free_beam():
     data["bc"] = []
     result = run(parse_scene(data))
     assert result.converged
+    assert result.summary["newton_iterations"] == 0 and not result.static.steps
     modes = result.summary["modes"]
     assert modes["kind"][:5] == ["rigid"] * 5
     beta = np.array([4.730040744862704, 7.853204624095838])
@@ -160,6 +186,27 @@ def test_free_free_beam():
     errors = np.abs(np.array(modes["omega"][5:9]) / exact - 1)
     print(f"free-free beam, 64 el.: {errors.max():.1e}")
     assert errors.max() < 1e-6
+
+
+def test_free_free_beam_from_the_cli_needs_no_static_solve(tmp_path):
+    """The same scene from the CLI, verbose: no load step is logged (the unsupported rod's
+    singular stiffness is never factorised), five rigid modes, then beta_1 L = 4.7300407."""
+    scene = tmp_path / "free.toml"
+    scene.write_text(
+        "[rod]\nlength = 1.0\nelements = 64\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+        '[rod.inertia]\nrhoA = 1.0\n[analysis]\ntype = "modal"\nmodes = 7\n'
+    )
+    out = tmp_path / "out"
+    proc = cli("run", str(scene), "--out", str(out), "-v")
+    assert proc.returncode == 0, proc.stderr
+    assert "load factor" not in proc.stderr
+    assert "modes are about the reference state" in proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["newton_iterations"] == 0 and summary["load_steps"] == []
+    modes = summary["modes"]
+    assert modes["kind"][:5] == ["rigid"] * 5 and modes["kind"][5] == "bending"
+    beta = math.sqrt(modes["omega"][5])  # omega = (beta L)^2 sqrt(EI/(rho A L^4))
+    assert beta == pytest.approx(4.730040744862704, rel=1e-6)
 
 
 def test_free_straight_rod_with_a_twist_field_is_refused():

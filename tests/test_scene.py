@@ -602,14 +602,17 @@ BAD = [
     ("png", [(("output", "png"), 1)], "output.png", "true or false"),
     ("dir", [(("output", "dir"), 3)], "output.dir", "non-empty string"),
     # rigid-body modes and torsion
-    ("no bc", [(("bc",), DELETE)], "bc", "no end is supported", "clamp an end or pin both ends"),
+    ("no bc", [(("bc",), DELETE)], "bc", "no end is supported", "clamp an end or pin one"),
     ("free bcs", [(("bc", 0, "type"), "free")], "bc", "no end is supported"),
     (
-        "one pin",
-        [(("bc", 0, "type"), "pinned")],
+        "one pin and a torque",
+        [
+            (("bc", 0, "type"), "pinned"),
+            (("load",), [{"type": "torque", "end": "end", "value": 1.0}]),
+        ],
         "bc",
-        "rotate about its pinned start",
-        "clamp an end or pin both ends",
+        "twist psi is free at both ends",
+        "clamp an end",
     ),
     (
         "pins with torque",
@@ -922,7 +925,9 @@ def test_planar_effect_contradictions():
 
 def test_dynamics_may_swing_or_fly_freely():
     """A pinned-only or free rod has rigid motions: fine in time integration from the
-    reference state (the mass regularises each step), not for statics or a static pre-solve."""
+    reference state (the mass regularises each step). A pinned rod may also be solved
+    statically, in a static pre-solve too (its loads hold it; the solver regularises the
+    singular start, Scene.free_rotation); a free one may not."""
     dyn = {"type": "dynamic", "t_end": 1.0, "dt": 0.1}
     rho = (("rod", "inertia"), {"rhoA": 1.0})
     scene = parse_scene(
@@ -936,8 +941,10 @@ def test_dynamics_may_swing_or_fly_freely():
         "state": "static",
         "load": [{"type": "force", "end": "end", "value": [0, 1, 0]}],
     }
-    raises(data, "bc", "pinned")
-    raises(edited((("bc",), [{"end": "start", "type": "pinned"}])), "bc", "pinned")
+    assert parse_scene(data).free_rotation
+    assert parse_scene(edited((("bc",), [{"end": "start", "type": "pinned"}]))).free_rotation
+    data["bc"] = []
+    raises(data, "bc", "no end is supported")
 
 
 def test_prescribed_motion_keys():

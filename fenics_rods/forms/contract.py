@@ -34,3 +34,16 @@ class StaticModel(Protocol):
         """Why the current (converged) state is not a resolved solution, or None if it is:
         a discrete equilibrium the mesh cannot represent faithfully is not accepted."""
         ...
+
+
+# Optional parts of a static model, used when present (getattr):
+#   frame_turn_rate: float -- how fast prescribed section frames turn with the load factor
+#       [rad per unit]; the load stepping keeps each step's turn below a fraction of a turn.
+#   accept_state() -> None -- called on the start state and on every accepted load step (a
+#       state check may compare the next state with it).
+#   correct_step(x: PETSc.Vec, y: PETSc.Vec) -> bool -- may change the Newton step y so that
+#       x - y is an equivalent state (a gauge), called before each update.
+#   lift_supports: bool -- start a step without a predictor from the last state with the moved
+#       supports lifted (Newton's first step is then the tangent predictor) rather than applied.
+#   loaded: bool -- whether the load factor acts (loads or moving supports); if not, a state
+#       at round-off is accepted without factorising anything.

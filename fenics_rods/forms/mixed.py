@@ -2,39 +2,45 @@
 
 Fields: the centreline r (cubic Hermite, as in the four-field principle) and the section
 rotation Lambda = [e1, e2, e3]. Strains (eq-mix-strains, eq-mix-strains2): eps = r'.d - 1,
-K = Lambda^T kappa with kappa = d x d', and the twist tau.
+K = Lambda^T kappa with kappa = d x d', and the twist tau = Omega.E3.
 
-Parametrisation of Lambda: a director triad with e3 = d = r'/|r'| by construction, so that
-Kirchhoff's constraint (Lambda^T r') x E3 = 0 of eq-mixed-action holds strongly (its multiplier
-eta is not a field; the reaction it carries is the shear force mu d/|r'| x d' of
-eq-mix-el-proof9). The first section
-axis is carried by a cubic Hermite vector field a(S),
+Parametrisation of Lambda: e3 = d = r'/|r'| by construction, so Kirchhoff's constraint
+(Lambda^T r') x E3 = 0 of eq-mixed-action holds strongly (its multiplier eta is not a field;
+the reaction it carries is the shear force mu d/|r'| x d' of eq-mix-el-proof9). The section
+frame is known at the vertices -- the nodal axis E = a projected normal to d, a the nodal
+carrier -- and between them it is the paper's split rotation (eq-general-rotation)
 
-    e1 = p/|p|,  p = a - (a.d) d,   e2 = d x e1,
+    Lambda(S) = exp[phi(S) d^] Lambda_nd[d_0, d(S)] Lambda_0,
 
-and the twist is the third convected curvature of this frame, tau = Omega.E3 = e1'.e2, so the
-second constraint of eq-mixed-action, psi' = Omega.E3, also holds by construction (psi is
-eliminated: psi(S) - psi(0) = int_0^S tau; its multiplier mu equals the twisting moment m.d,
+in a cell from its local vertex 0: Lambda_nd the smallest ("no-drill") rotation from d_0 to
+d(S) (eq-no-drill), and phi the drill angle, a cubic Hermite in the cell with phi(0) = 0,
+phi(1) = alpha -- the angle about d_1 from the transported axis to the nodal axis E_1 -- and
+slopes that make the twist rate tau = tau_nd + phi' equal the nodal twist rate k at both
+vertices. tau_nd = -(d_0 x d).d'/(1 + d_0.d) is the twist of the transported frame. So
+psi' = Omega.E3, the second constraint of eq-mixed-action, holds by construction too (psi is
+eliminated: psi(S) - psi(0) = int_0^S tau; its multiplier mu is the twisting moment m.d,
 eq-mix-el-cons). Why this choice:
 
-- no singularity for rotations of any size: Lambda is a total (not incremental) function of the
-  current nodal values; e1 is undefined only where a is parallel to d, and a is kept normal to d
-  and of unit length at the vertices (the gauge conditions below), so that would take a turn of
-  the section by ~180 degrees within one cell;
+- the twist of a cell is tied to its nodal frames: int_cell tau dS = int tau_nd dS + alpha
+  exactly, and e1 is a unit vector normal to d everywhere (no projection inside a cell), so a
+  cell cannot hide twist between its quadrature points (an interpolated, projected carrier
+  did: it nearly lined up with the tangent inside a cell, tau peaked between the Gauss points,
+  and Newton found spurious low-energy states);
+- no singularity for rotations of any size: Lambda is a total function of the current nodal
+  values, defined unless a cell's tangent turns by pi (d = -d_0) or its section by pi relative
+  to its neighbour (alpha = +-pi): both are unresolved states the model's state check refuses;
 - objective: a rigid rotation Q of (r, a) maps every interpolant to Q times itself, so the
-  strains are unchanged exactly (test_mixed);
-- path independent: the equations depend on the nodal values only, not on a load history.
+  strains are unchanged exactly (test_mixed); path independent: the equations depend on the
+  nodal values only, not on a load history.
 
-Cost: 16 unknowns per vertex (r, r', a, a' and 4 multipliers) against 8 for the four-field
-principle. The nodal values of a have two gauge freedoms per vertex (its length and its part
-along d) and its slopes two more; they are fixed by four conditions per vertex, imposed with
-multipliers lam by a vertex quadrature rule (exactly at the vertices):
-
-    a.d = 0,  (|a|^2 - 1)/2 = 0,  (a.d)' = 0,  a'.a = 0.
-
-The first two make e1 = a at a vertex; the last two make a' = e1' there up to its component
-along e2, the twist rate, which is the one slope unknown left. Between vertices the frame is
-the projected interpolant.
+Gauge. The nodal carrier a has two freedoms the frame does not see (its length and its part
+along d). They are fixed by the gauge energy c [(a.d)^2/2 + (|a|^2 - 1)^2/8] at each vertex,
+not by multipliers: the stored energy does not change along the gauge directions, so at any
+stationary point the gauge energy is stationary along them too, which holds only at a.d = 0,
+|a| = 1 where it vanishes with its gradient. The solution is therefore exactly that of the
+principle for any c > 0, the Jacobian is symmetric and, at a stable state, positive definite
+(no saddle point: the inertia of the tangent counts only physical instabilities), and 10
+unknowns per vertex suffice (r, r', a, k).
 """
 
 from __future__ import annotations
@@ -45,7 +51,7 @@ from dataclasses import dataclass
 import ufl
 
 from fenics_rods import kinematics
-from fenics_rods.elements import Centreline, FrameCarrier
+from fenics_rods.elements import Centreline, FrameNodes, hermite
 
 Expr = ufl.core.expr.Expr
 
@@ -61,6 +67,24 @@ class Section:
 
 
 @dataclass(frozen=True)
+class Frame:
+    """The interpolated section frame at a point of a cell.
+
+    Attributes:
+        e1, e2: the section axes (e3 = d).
+        d: the director r'/|r'|.
+        tau: the twist rate Omega.E3 = e1'.e2.
+        alpha: the cell's relative drill angle between its nodal frames (constant per cell).
+    """
+
+    e1: Expr
+    e2: Expr
+    d: Expr
+    tau: Expr
+    alpha: Expr
+
+
+@dataclass(frozen=True)
 class Strains:
     """eps, K1 = kappa.e1, K2 = kappa.e2 and the twist tau at a point of the rod."""
 
@@ -70,44 +94,129 @@ class Strains:
     tau: Expr
 
 
-def strains(line: Centreline, carrier: FrameCarrier) -> Strains:
-    """eps, K1, K2, tau (eq-mix-strains) as rational functions of r', r'', a, a'.
-
-    With A = |r'|^2, kappa = d x d' = r' x r''/A and p = a - (a.d) d (|p|^2 = |a|^2 -
-    (a.r')^2/A; kappa.p = kappa.a, d x p = d x a):
-
-        K1 = (r' x r'').a / (A |p|),
-        K2 = [A (r''.a) - (r'.a)(r'.r'')] / (A^(3/2) |p|),
-        tau = e1'.e2 = [d.(a x a') + (a.d)(a.kappa)] / |p|^2.
-
-    Written without the normalised vectors d, e1, e2, whose nested quotients made the
-    Jacobian's generated C code 7 MB and its compilation take 5.5 minutes (measured).
-    """
-    r_s, r_ss = line.r_s, line.r_ss
-    a, a_s = carrier.a, carrier.a_s
-    big_a = ufl.dot(r_s, r_s)
-    root = ufl.sqrt(big_a)
-    ar = ufl.dot(a, r_s)
-    p2 = ufl.dot(a, a) - ar**2 / big_a
-    p = ufl.sqrt(p2)
-    binormal = ufl.cross(r_s, r_ss)  # A kappa
-    k1 = ufl.dot(binormal, a) / (big_a * p)
-    k2 = (big_a * ufl.dot(r_ss, a) - ar * ufl.dot(r_s, r_ss)) / (big_a * root * p)
-    tau = (ufl.dot(r_s, ufl.cross(a, a_s)) / root + ar * ufl.dot(a, binormal) / big_a / root) / p2
-    return Strains(eps=root - 1, K1=k1, K2=k2, tau=tau)
-
-
-def section_axes(d: Expr, a: Expr) -> tuple[Expr, Expr]:
-    """e1 = p/|p| with p = a - (a.d) d, and e2 = d x e1."""
+def nodal_axis(d: Expr, a: Expr) -> Expr:
+    """E = p/|p|, p = a - (a.d) d: the section axis the carrier a stands for."""
     p = a - ufl.dot(a, d) * d
-    e1 = p / ufl.sqrt(ufl.dot(p, p))
-    return e1, ufl.cross(d, e1)
+    return p / ufl.sqrt(ufl.dot(p, p))
+
+
+def _no_drill(d0: Expr, d: Expr, v: Expr) -> Expr:
+    """Lambda_nd[d0, d] v for v normal to d0 (eq-no-drill): v - (d.v)/(1 + d0.d) (d0 + d)."""
+    return v - (ufl.dot(d, v) / (1 + ufl.dot(d0, d))) * (d0 + d)
+
+
+def _no_drill_twist(d0: Expr, r_s: Expr, r_ss: Expr) -> Expr:
+    """Twist rate of the frame transported by Lambda_nd[d0, d(S)]: -(d0 x d).d'/(1 + d0.d),
+    with (d0 x d).d' = (d0 x d).r''/|r'| (the part of d' along d drops out)."""
+    d = kinematics.director(r_s)
+    return -ufl.dot(ufl.cross(d0, d), r_ss) / (kinematics.stretch(r_s) * (1 + ufl.dot(d0, d)))
+
+
+@dataclass(frozen=True)
+class Arguments:
+    """The pointwise quantities the section frame and the strains depend on, all linear in
+    the nodal unknowns: r', r'' at the point; r' at the cell's local vertices 0 and 1 and the
+    cell's r'' at vertex 1; the carrier a and the twist rate k at both vertices."""
+
+    r_s: Expr
+    r_ss: Expr
+    s0: Expr
+    s1: Expr
+    r_ss_end: Expr
+    a0: Expr
+    a1: Expr
+    k0: Expr
+    k1: Expr
+
+    @staticmethod
+    def of(line: Centreline, nodes: FrameNodes) -> Arguments:
+        return Arguments(
+            line.r_s, line.r_ss, *line.r_s_ends, line.r_ss_end, *nodes.a_ends, *nodes.k_ends
+        )
+
+    def vector(self) -> Expr:
+        """The 23 components as one UFL vector (for pointwise derivatives)."""
+        parts = [self.r_s, self.r_ss, self.s0, self.s1, self.r_ss_end, self.a0, self.a1]
+        return ufl.as_vector([p[i] for p in parts for i in range(3)] + [self.k0, self.k1])
+
+    @staticmethod
+    def unpack(z: Expr) -> Arguments:
+        """The inverse of :meth:`vector` (z may be a ufl.variable)."""
+        vecs = [ufl.as_vector([z[3 * k + i] for i in range(3)]) for k in range(7)]
+        return Arguments(*vecs, z[21], z[22])
+
+
+@dataclass(frozen=True)
+class CellFrame:
+    """What the frame inside a cell takes from its vertices: d_0 and E_0 at local vertex 0,
+    the relative drill angle alpha and the end slope phi'(1) = k_1 - tau_nd(1) of the drill
+    angle, and the twist rate k_0 at vertex 0 (all constant in the cell)."""
+
+    d0: Expr
+    e0: Expr
+    alpha: Expr
+    k0: Expr
+    slope_1: Expr
+
+
+def cell_frame(args: Arguments) -> CellFrame:
+    """The cell constants of the frame from the nodal unknowns (module docstring)."""
+    d0, d1 = kinematics.director(args.s0), kinematics.director(args.s1)
+    e_0 = nodal_axis(d0, args.a0)
+    e_1 = nodal_axis(d1, args.a1)
+    at_1 = _no_drill(d0, d1, e_0)
+    alpha = ufl.atan2(ufl.dot(ufl.cross(at_1, e_1), d1), ufl.dot(at_1, e_1))
+    slope_1 = args.k1 - _no_drill_twist(d0, args.s1, args.r_ss_end)
+    return CellFrame(d0, e_0, alpha, args.k0, slope_1)
+
+
+def point_frame(r_s: Expr, r_ss: Expr, cell: CellFrame, xi: Expr, h: Expr) -> Frame:
+    """The frame at a point of the cell: Lambda = exp[phi d^] Lambda_nd[d_0, d] Lambda_0
+    (eq-general-rotation) with the cubic drill angle phi(0) = 0, phi(1) = alpha, phi'(0) = k_0,
+    phi'(1) = slope_1 (d/dS)."""
+    d = kinematics.director(r_s)
+    transported = _no_drill(cell.d0, d, cell.e0)
+    normal = ufl.cross(d, transported)
+    (_, h10, h01, h11), (_, d10, d01, d11), _ = hermite(xi)
+    phi = h01 * cell.alpha + h * (h10 * cell.k0 + h11 * cell.slope_1)
+    phi_s = d01 * cell.alpha / h + d10 * cell.k0 + d11 * cell.slope_1
+    c, s = ufl.cos(phi), ufl.sin(phi)
+    return Frame(
+        e1=c * transported + s * normal,
+        e2=c * normal - s * transported,
+        d=d,
+        tau=_no_drill_twist(cell.d0, r_s, r_ss) + phi_s,
+        alpha=cell.alpha,
+    )
+
+
+def section_frame(args: Arguments, xi: Expr, h: Expr) -> Frame:
+    """The section frame inside a cell from its two nodal frames (module docstring); ``xi``
+    the reference coordinate in the cell, ``h`` its signed arc length."""
+    return point_frame(args.r_s, args.r_ss, cell_frame(args), xi, h)
+
+
+def strains(args: Arguments, frame: Frame) -> Strains:
+    """eps = |r'| - 1, K1 = kappa.e1, K2 = kappa.e2 with kappa = r' x r''/|r'|^2, and tau."""
+    return strains_at(args.r_s, args.r_ss, frame)
+
+
+def strains_at(r_s: Expr, r_ss: Expr, frame: Frame) -> Strains:
+    """:func:`strains` from r', r'' and the frame at the point."""
+    kappa = ufl.cross(r_s, r_ss) / ufl.dot(r_s, r_s)
+    return Strains(
+        eps=kinematics.axial_strain(r_s),
+        K1=ufl.dot(kappa, frame.e1),
+        K2=ufl.dot(kappa, frame.e2),
+        tau=frame.tau,
+    )
 
 
 def nodal_frame(r_s_nodal: Expr, a_nodal: Expr) -> tuple[Expr, Expr, Expr]:
     """(e1, e2, d) from the nodal slope and carrier (exact at vertices)."""
     d = kinematics.director(r_s_nodal)
-    return (*section_axes(d, a_nodal), d)
+    e1 = nodal_axis(d, a_nodal)
+    return e1, ufl.cross(d, e1), d
 
 
 def bending_torsion_energy(strain: Strains, reference: Strains | None, section: Section) -> Expr:
@@ -122,24 +231,81 @@ def bending_torsion_energy(strain: Strains, reference: Strains | None, section: 
     return 0.5 * section.EI1 * k1**2 + 0.5 * section.EI2 * k2**2 + 0.5 * section.GJ * tau**2
 
 
-def gauge_conditions(line: Centreline, carrier: FrameCarrier) -> Expr:
-    """(a.r', (|a|^2 - 1)/2, (a.r')', a'.a): the four gauge conditions, imposed at the vertices.
+def _density_of_directors(
+    x: Expr, xi: Expr, h: Expr, reference: Strains | None, section: Section
+) -> Expr:
+    """The bending-torsion density in x = (d, d', d_0, E_0, alpha, k_0, phi'(1)).
 
-    a.r' = 0 is a.d = 0; with it, (a.r')' = a'.r' + a.r'' = 0 is (a.d)' = 0, which makes a'
-    carry e1''s part -K2 along d, as e1 = a does at a vertex (e1' = tau e2 - K2 d): with
-    a'.d = 0 instead, the interpolated frame was only second-order accurate (measured: helix
-    tip errors falling as h^2). r'' jumps at a vertex; the vertex rule then imposes the
-    cell-length weighted mean of its two one-sided values. All four are polynomial.
+    With T = E_0 - beta (d_0 + d), beta = d.E_0/(1 + d_0.d) the transported axis, N = d x T
+    and kappa = d x d': kappa.T = kappa.E_0 - beta kappa.d_0 and kappa.N = d'.E_0 - beta
+    d'.d_0 (kappa x d = d'), so K1 = c kappa.T + s kappa.N, K2 = c kappa.N - s kappa.T with
+    (c, s) = (cos phi, sin phi), and tau = -(d_0 x d).d'/(1 + d_0.d) + phi' (as
+    :func:`point_frame`): a rational function of low degree.
     """
-    a, a_s = carrier.a_nodal, carrier.a_s_nodal
-    return ufl.as_vector(
-        [
-            ufl.dot(a, line.r_s),
-            0.5 * (ufl.dot(a, a) - 1),
-            ufl.dot(a_s, line.r_s) + ufl.dot(a, line.r_ss),
-            ufl.dot(a_s, a),
-        ]
+
+    def vec(k: int) -> Expr:
+        return ufl.as_vector([x[k + i] for i in range(3)])
+
+    d, dp, d0, e0 = vec(0), vec(3), vec(6), vec(9)
+    alpha, k0, slope_1 = x[12], x[13], x[14]
+    denominator = 1 + ufl.dot(d0, d)
+    beta = ufl.dot(d, e0) / denominator
+    kappa = ufl.cross(d, dp)
+    along = ufl.dot(kappa, e0) - beta * ufl.dot(kappa, d0)
+    across = ufl.dot(dp, e0) - beta * ufl.dot(dp, d0)
+    (_, h10, h01, h11), (_, d10, d01, d11), _ = hermite(xi)
+    phi = h01 * alpha + h * (h10 * k0 + h11 * slope_1)
+    phi_s = d01 * alpha / h + d10 * k0 + d11 * slope_1
+    c, s = ufl.cos(phi), ufl.sin(phi)
+    tau = -ufl.dot(ufl.cross(d0, d), dp) / denominator + phi_s
+    strain = Strains(eps=0, K1=c * along + s * across, K2=c * across - s * along, tau=tau)
+    return bending_torsion_energy(strain, reference, section)
+
+
+def bending_torsion_derivatives(
+    args: Arguments, xi: Expr, h: Expr, reference: Strains | None, section: Section
+) -> tuple[Expr, Expr, Expr]:
+    """The density W of :func:`bending_torsion_energy`, its gradient g and Hessian H in the 23
+    pointwise arguments z (:class:`Arguments`), taken pointwise (``ufl.diff``).
+
+    The residual is then int g . z[v] and the Jacobian int z[v] . H z[du], the same
+    functional's exact derivatives (z is linear in the unknowns), written so that the form
+    compiler differentiates a function of 23 numbers instead of the chain through the Hermite
+    interpolation of every unknown. Two levels: W is a low-degree rational function of
+    x = (d, d', d_0, E_0, alpha, k_0, phi'(1)) (:func:`_density_of_directors`), and by the
+    chain rule H = J^T (d2W/dx2) J + sum_k dW/dx_k d2x_k/dz2 with J = dx/dz.
+    """
+    z = ufl.variable(args.vector())
+    unpacked = Arguments.unpack(z)
+    cell = cell_frame(unpacked)
+    r_s, r_ss = unpacked.r_s, unpacked.r_ss
+    big_a = ufl.dot(r_s, r_s)
+    d = r_s / ufl.sqrt(big_a)
+    dp = (big_a * r_ss - ufl.dot(r_s, r_ss) * r_s) / big_a**1.5  # d' = dd/dS
+    x_of_z = ufl.as_vector(
+        [d[i] for i in range(3)]
+        + [dp[i] for i in range(3)]
+        + [cell.d0[i] for i in range(3)]
+        + [cell.e0[i] for i in range(3)]
+        + [cell.alpha, cell.k0, cell.slope_1]
     )
+    x = ufl.variable(x_of_z)
+    density = _density_of_directors(x, xi, h, reference, section)
+    g_x = ufl.diff(density, x)
+    h_x = ufl.diff(g_x, x)
+    jac = ufl.diff(x_of_z, z)
+    curv = ufl.diff(jac, z)
+    i, j, k, m = ufl.indices(4)
+    gradient = ufl.as_vector(jac[k, i] * g_x[k], i)
+    hessian = ufl.as_matrix(jac[k, i] * h_x[k, m] * jac[m, j] + g_x[k] * curv[k, i, j], (i, j))
+    return density, gradient, hessian
+
+
+def gauge_energy(r_s_nodal: Expr, a_nodal: Expr) -> Expr:
+    """(a.d)^2/2 + (|a|^2 - 1)^2/8 of the nodal carrier (module docstring: it vanishes with
+    its gradient exactly where a = e1, and only there along the gauge directions)."""
+    d = kinematics.director(r_s_nodal)
+    return 0.5 * ufl.dot(a_nodal, d) ** 2 + 0.125 * (ufl.dot(a_nodal, a_nodal) - 1) ** 2
 
 
 def spin(frame: tuple[Expr, Expr, Expr], vary: Callable[[Expr], Expr]) -> Expr:

@@ -9,7 +9,6 @@ import numpy as np
 from fenics_rods.errors import SceneError
 from fenics_rods.scene.schema import (
     BC,
-    ENDS,
     PLANAR_TOL,
     TORSION_LOADS,
     VECTOR_LOADS,
@@ -102,19 +101,16 @@ def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: boo
     kinds = tuple(bc.type for bc in bcs)
     if rigid_motion_allowed and not torsion:
         return
-    if "clamped" not in kinds and not rigid_motion_allowed:
-        if kinds == ("free", "free"):
-            raise SceneError(
-                "bc",
-                "no end is supported: the rod can translate and rotate freely; clamp an end or "
-                'pin both ends ([[bc]] with type = "clamped" or "pinned")',
-            )
-        if "free" in kinds:
-            pinned = ENDS[kinds.index("pinned")]
-            raise SceneError(
-                "bc",
-                f"the rod can rotate about its pinned {pinned}: clamp an end or pin both ends",
-            )
+    if "clamped" not in kinds and not rigid_motion_allowed and kinds == ("free", "free"):
+        raise SceneError(
+            "bc",
+            "no end is supported: the rod can translate and rotate freely, and loads on a free "
+            "rod hold it only if they balance exactly (then its position is still "
+            'undetermined); clamp an end or pin one ([[bc]] with type = "clamped" or "pinned")',
+        )
+    # one pinned end, the other free: the rod can rotate about the pin, but its loads (its
+    # weight, a force at the free end) hold it in the loaded state; the stiffness is singular
+    # only at the unloaded start, which the static solver regularises (Scene.free_rotation)
     if "clamped" not in kinds and torsion:
         raise SceneError(
             "bc",

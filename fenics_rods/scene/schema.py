@@ -18,6 +18,7 @@ TORSION_LOADS = ("torque", "distributed_torque")
 SHAPES = ("circle", "annulus", "rectangle", "ellipse", "square")
 AXIAL = ("reduced", "full")
 ANALYSES = ("static", "modal", "dynamic")
+STABILITY = ("final", "steps", "off")
 INTEGRATORS = ("energy", "alpha")
 INITIAL_STATES = ("reference", "static")
 INERTIA = ("auto", "translational", "rotary", "rotary+spin")
@@ -214,6 +215,9 @@ class Analysis:
         load_steps: number of load steps.
         max_step_cuts: how often a diverged load step may be halved.
         modes: number of modes of a modal analysis.
+        stability: "final" (the default of static runs: the final state's stability is
+            computed), "steps" (after every accepted load step) or "off" (the default of modal
+            and dynamic runs).
     """
 
     type: str
@@ -226,6 +230,7 @@ class Analysis:
     rho_inf: float = 0.8
     output_every: int = 1
     principle: str = "auto"
+    stability: str = "final"
 
 
 @dataclass(frozen=True, slots=True)
@@ -341,6 +346,26 @@ class Scene:
         from fenics_rods.scene.checks import _scene_plane  # checks import this module
 
         return _scene_plane(self.rod, self.bcs, loads)
+
+    @property
+    def free_rotation(self) -> bool:
+        """Whether the supports leave a rigid rotation free: one end pinned and the other free
+        (the rod swings about the pin). Its loads hold it, but its stiffness is singular at
+        the unloaded start: static solves are regularised (pseudo-transient continuation)."""
+        return sorted(bc.type for bc in self.bcs) == ["free", "pinned"]
+
+    @property
+    def prestressed(self) -> bool:
+        """Whether there is anything to solve statically: a load or a support that moves to a
+        target (position, direction, twist or rotation). Without either, the reference state
+        is the equilibrium and a modal run is about it, with no static solve."""
+        return bool(self.loads) or any(
+            bc.position is not None
+            or bc.direction is not None
+            or bool(bc.twist)
+            or bc.rotation is not None
+            for bc in self.bcs
+        )
 
     @property
     def inertia(self) -> str | None:

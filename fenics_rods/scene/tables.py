@@ -20,6 +20,7 @@ from fenics_rods.scene.schema import (
     POINT_LOADS,
     PRINCIPLES,
     QUADRATURE_DEGREES,
+    STABILITY,
     VECTOR_LOADS,
     Analysis,
     Discretisation,
@@ -84,6 +85,7 @@ _ANALYSIS_KEYS = (
     "rho_inf",
     "output_every",
     "principle",
+    "stability",
 )
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants")
@@ -303,12 +305,24 @@ def _parse_analysis(value: object) -> Analysis:
             if name in table:
                 raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
     principle = _choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
+    stability = _choice(
+        table.get("stability", "final" if kind == "static" else "off"),
+        "analysis.stability",
+        STABILITY,
+    )
+    if kind == "dynamic" and stability != "off":
+        raise SceneError(
+            "analysis.stability",
+            'is for static and modal scenes (the stability of their equilibria); use "off" or '
+            "leave it out for a dynamic scene",
+        )
     return Analysis(
         type=kind,
         load_steps=steps,
         max_step_cuts=cuts,
         modes=modes,
         principle=principle,
+        stability=stability,
         **dynamic,
     )
 

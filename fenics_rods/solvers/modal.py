@@ -48,7 +48,10 @@ class ModalResult:
     omega_squared: np.ndarray
     modes: list[fem.Function]
     symmetric: bool
+    #: wall time of assembly and the eigensolve [s] (without compiling the forms)
     solve_time: float
+    #: wall time of compiling the stiffness and mass forms [s] (near 0 with a warm JIT cache)
+    jit_time: float = 0.0
 
     @property
     def omega(self) -> np.ndarray:
@@ -72,10 +75,13 @@ def solve_modes(
         ConvergenceError: SLEPc found fewer than ``count`` converged pairs.
     """
     comm = space.mesh.comm
+    t_jit = time.perf_counter()
+    stiffness_form, mass_form = fem.form(stiffness), fem.form(mass)
     t0 = time.perf_counter()
-    K = assemble_matrix(fem.form(stiffness), bcs=bcs, diag=1.0)
+    jit_time = t0 - t_jit
+    K = assemble_matrix(stiffness_form, bcs=bcs, diag=1.0)
     K.assemble()
-    M = assemble_matrix(fem.form(mass), bcs=bcs, diag=0.0)
+    M = assemble_matrix(mass_form, bcs=bcs, diag=0.0)
     M.assemble()
     symmetric = bool(K.isSymmetric(1e-9 * K.norm(PETSc.NormType.INFINITY)))
 
@@ -121,19 +127,22 @@ def solve_modes(
     order = np.argsort(values)[:count]
     log.info("%d modes in %.3f s", count, time.perf_counter() - t0)
     return ModalResult(
-        np.array(values)[order], [modes[i] for i in order], symmetric, time.perf_counter() - t0
+        np.array(values)[order],
+        [modes[i] for i in order],
+        symmetric,
+        time.perf_counter() - t0,
+        jit_time,
     )
 
 
 def mode_fractions(
-    modes: list[fem.Function], placeholder: fem.Function, measures: dict[str, ufl.Form]
+    modes: list[fem.Function], placeholder: fem.Function, forms: dict[str, fem.Form]
 ) -> list[dict[str, float]]:
-    """Normalised values of scalar forms of a mode, e.g. the model's motion measures.
+    """Normalised values of compiled scalar forms of a mode, e.g. the model's motion measures.
 
-    ``measures`` are written in ``placeholder``; each mode is copied into it in turn.
+    ``forms`` are written in ``placeholder``; each mode is copied into it in turn.
     """
     comm = placeholder.function_space.mesh.comm
-    forms = {name: fem.form(m) for name, m in measures.items()}
     shares = []
     for mode in modes:
         placeholder.x.array[:] = mode.x.array

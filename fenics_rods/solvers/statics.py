@@ -19,16 +19,27 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import ufl
+from dolfinx import default_scalar_type, fem
 from dolfinx.fem.petsc import NonlinearProblem
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_rods.forms.contract import StaticModel
+from fenics_rods.solvers.convergence import ReferenceResidualTest
 
 log = logging.getLogger(__name__)
 
 PREFIX = "rods_statics_"
 
+
+#: The largest turn of a prescribed section frame in one load step [rad]: the rotation of a
+#: clamp's frame is a target modulo 2 pi, so Newton from the last state finds the nearest one;
+#: at 45 degrees a step is far from that ambiguity (measured: 1 rad steps, 3-5 iterations).
+MAX_FRAME_TURN = np.pi / 4
+
+#: Pseudo-transient continuation (the ``regularisation`` of StaticSolver): its iteration cap.
+PTC_MAX_IT = 200
 
 #: Residual norm below which a converged state is accepted whatever the step's scale: the
 #: measured round-off floor of this fourth-order problem reaches 1e-5 at 1024 elements.
@@ -82,6 +93,8 @@ class StaticResult:
     jit_time: float
     solve_time: float
     message: str = ""
+    #: how the load stepping departed from what was asked for, and why ("" if it did not)
+    note: str = ""
 
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
@@ -93,21 +106,42 @@ class StaticSolver:
     Args:
         model: the discretised model.
         petsc_options: options under the prefix ``rods_statics_``; they override the defaults.
+        regularisation: (M, c1): a metric form M (symmetric, positive on the rigid motions the
+            supports leave free) and a factor c1: Newton then solves (K + c M) du = -F,
+            pseudo-transient continuation (Kelley & Keyes 1998; 4C's PTC), with c = c1 ||F_k||
+            (switched evolution relaxation): large while the residual is large, so that a
+            stiffness that is singular at the start (a pinned rod before its weight holds it)
+            is regular, and vanishing with the residual, so that the last iterations are
+            Newton's and the state accepted is the true equilibrium (F is never changed).
     """
 
-    def __init__(self, model: StaticModel, petsc_options: dict | None = None) -> None:
+    def __init__(
+        self,
+        model: StaticModel,
+        petsc_options: dict | None = None,
+        regularisation: tuple[ufl.Form, float] | None = None,
+    ) -> None:
         self.model = model
         comm = model.u.function_space.mesh.comm
         options = default_options(comm.size)
+        if regularisation is not None:
+            options["snes_max_it"] = PTC_MAX_IT
         options.update(getattr(model, "solver_defaults", {}))
         options.update(petsc_options or {})
         self.options = options
+        self._ptc = None
+        jacobian = model.jacobian
+        if regularisation is not None:
+            domain = model.u.function_space.mesh
+            self._ptc = fem.Constant(domain, default_scalar_type(0.0))
+            metric, self._ptc_factor = regularisation
+            jacobian = jacobian + self._ptc * metric
         t0 = time.perf_counter()
         self.problem = NonlinearProblem(
             model.residual,
             model.u,
             bcs=model.bcs,
-            J=model.jacobian,
+            J=jacobian,
             petsc_options_prefix=PREFIX,
             petsc_options=options,
             form_compiler_options=model.form_compiler_options,
@@ -118,8 +152,15 @@ class StaticSolver:
             check()
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
+        correct = getattr(model, "correct_step", None)
+        if correct is not None:  # e.g. the mixed model's gauge (an equivalent iterate)
+            self.snes.setLineSearchPreCheck(lambda x, y: correct(x, y))
+        self._test = ReferenceResidualTest()
+        self.snes.setConvergenceTest(self._test)
         self.snes.setConvergenceHistory(length=1000, reset=True)
         self._updates: list[float] = []
+        self._history: list[float] = []
+        self._noise: float | None = None
         self._jacobian_norm: float | None = None
         self.snes.setMonitor(self._monitor)
         self.predictor = True
@@ -128,6 +169,8 @@ class StaticSolver:
     def _monitor(self, snes, its: int, fnorm: float) -> None:
         """Record ||du|| of each Newton update and, after the first, ||J||_inf of the step's
         first Jacobian (collective: called on every rank)."""
+        if self._ptc is not None:  # switched evolution relaxation
+            self._ptc.value = self._ptc_factor * fnorm
         if its == 0:
             self._updates = []
             self._jacobian_norm = None
@@ -160,7 +203,43 @@ class StaticSolver:
         )
         return max(FLOOR, 10 * np.finfo(float).eps * self._jacobian_norm * max(1.0, scale))
 
-    def _solve_at(self, load_factor: float, start: np.ndarray) -> tuple[bool, int, float, str]:
+    def _measure_noise(self) -> None:
+        """The residual of the start state at load factor 0: pure round-off when the start is
+        the stress-free reference (an exact equilibrium without loads), which is checked
+        against a pessimistic bound, 10 eps ||J||_inf max(1, ||u||_inf) (J assembled, never
+        factorised); None if the start is not at round-off."""
+        self.model.set_load_factor(0.0)
+        fnorm = self._residual_norm()
+        scale = self.model.u.function_space.mesh.comm.allreduce(
+            float(np.max(np.abs(self.model.u.x.array), initial=0.0)), op=MPI.MAX
+        )
+        jac = self.problem.A
+        self.snes.computeJacobian(self.model.u.x.petsc_vec, jac)
+        bound = 10 * np.finfo(float).eps * jac.norm(PETSc.NormType.INFINITY) * max(1.0, scale)
+        self._noise = fnorm if np.isfinite(fnorm) and fnorm <= bound else None
+        log.debug("round-off residual of the start: %.3e (bound %.3e)", fnorm, bound)
+
+    def _at_round_off(self, fnorm: float) -> bool:
+        """Whether u already solves F(u) = 0 to round-off: the load factor does nothing (no
+        loads, no moving supports: ``model.loaded`` false) and ||F(u)|| is within 10 times
+        the round-off residual of the reference (:meth:`_measure_noise`).
+
+        Nothing is factorised: the unloaded reference of a rod whose stiffness is singular
+        there (an unsupported rod, a pinned one) is accepted without a linear solve, whatever
+        round-off its residual carries on this machine (SNES's absolute test compares it with
+        a fixed 1e-12 instead; measured: 1e-12 was passed on one CPU and not on another). A
+        load, however small, is never taken for round-off: residual norms mix stiff and soft
+        directions (measured: the round-off residual of a straight rod with EA = 1e8, 5.7e-7,
+        exceeds a fifth of that of a transverse load of 1e-5 per length, whose deflection
+        Newton finds to 1e-9).
+        """
+        if bool(getattr(self.model, "loaded", True)):
+            return False
+        return self._noise is not None and np.isfinite(fnorm) and fnorm <= 10 * self._noise
+
+    def _solve_at(
+        self, load_factor: float, start: np.ndarray, lift: bool = False
+    ) -> tuple[bool, int, float, str]:
         """Newton at ``load_factor`` from the predicted iterate in u; ``start`` is the last
         converged state.
 
@@ -177,22 +256,37 @@ class StaticSolver:
         model.set_load_factor(load_factor)
         predicted = u.x.array.copy()
         u.x.array[:] = start
-        for bc in model.bcs:  # start from an iterate that satisfies the prescribed values
+        for bc in model.bcs:  # the residual of standing still, at the prescribed values
             bc.set(u.x.array)
         u.x.scatter_forward()
         still = self._residual_norm()
-        u.x.array[:] = predicted
-        for bc in model.bcs:
-            bc.set(u.x.array)
-        u.x.scatter_forward()
-        if not np.isfinite(self._residual_norm()):
+        if lift:
+            # Newton starts from the last state with the prescribed values not yet applied, so
+            # that its first step (the lifting of the moved supports) is the tangent
+            # predictor, computed at the last equilibrium; applying them first puts a
+            # support's whole increment into its neighbouring cell (measured: a mixed-model
+            # clamp turned by 0.5 rad about the axis in one step from rest diverged that way,
+            # while a four-field clamp moved and turned in 3D converged only that way)
             u.x.array[:] = start
+            u.x.scatter_forward()
+            predicted_norm = self._residual_norm()
+        else:
+            u.x.array[:] = predicted
             for bc in model.bcs:
                 bc.set(u.x.array)
             u.x.scatter_forward()
+            predicted_norm = self._residual_norm()
+        if not np.isfinite(predicted_norm):
+            u.x.array[:] = start
+            u.x.scatter_forward()
+            predicted_norm = self._residual_norm()
+        if self._at_round_off(predicted_norm):
+            return self._accept_without_newton(predicted_norm)
+        self._test.reference = still
         self.problem.solve()
         reason = self.snes.getConvergedReason()
         its = self.snes.getIterationNumber()
+        self._history = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
         fnorm = float(self.snes.getFunctionNorm())
         finite = np.isfinite(fnorm) and bool(np.all(np.isfinite(u.x.array)))
         small = fnorm <= max(1e-2 * still, self._round_off_floor(start))
@@ -206,6 +300,18 @@ class StaticSolver:
             if refused is not None:
                 ok, label = False, f"{label}, but {refused}"
         return bool(ok), its, fnorm, label
+
+    def _accept_without_newton(self, fnorm: float) -> tuple[bool, int, float, str]:
+        """The state is an equilibrium to round-off: accepted with 0 Newton iterations (if it
+        passes the model's state check)."""
+        self._updates = []
+        self._history = [fnorm]
+        label = "CONVERGED_ROUND_OFF (the start is an equilibrium to round-off)"
+        check = getattr(self.model, "state_check", None)
+        refused = check() if check is not None else None
+        if refused is not None:
+            return False, 0, fnorm, f"{label}, but {refused}"
+        return True, 0, fnorm, label
 
     def solve(
         self,
@@ -225,8 +331,23 @@ class StaticSolver:
         steps: list[StepRecord] = []
         total_its, rejected, cuts = 0, 0, 0
         nominal = 1.0 / load_steps
+        rate = float(getattr(self.model, "frame_turn_rate", 0.0))
+        note = ""
+        if rate * nominal > MAX_FRAME_TURN:
+            needed = int(np.ceil(rate / MAX_FRAME_TURN))
+            nominal = 1.0 / needed
+            note = (
+                f"the prescribed end rotations turn a section frame by up to {rate:.4g} rad: "
+                f"taken in {needed} load steps of at most {np.degrees(MAX_FRAME_TURN):.0f} "
+                f"degrees instead of {load_steps}"
+            )
+            log.info(note)
         lam, dlam = 0.0, nominal
         previous: tuple[float, np.ndarray] | None = None
+        accept = getattr(self.model, "accept_state", None)
+        if accept is not None:  # the start is the first accepted state
+            accept()
+        self._measure_noise()
         t0 = time.perf_counter()
         message = ""
         while lam < 1.0 - 1e-14:
@@ -235,21 +356,26 @@ class StaticSolver:
             if previous is not None and self.predictor:
                 lam_prev, u_prev = previous
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
-            ok, its, fnorm, reason = self._solve_at(target, saved)
-            total_its += its
-            if not ok and previous is not None and self.predictor:
-                # the secant predictor is usually the better start even where its residual is
-                # larger (measured on the roll-up: ||F|| 3600x that of standing still, yet
-                # 5 Newton iterations instead of 9): standing still is the second attempt
-                u.x.array[:] = saved
-                ok, its, fnorm, reason = self._solve_at(target, saved)
+            # the secant predictor is usually the better start even where its residual is
+            # larger (measured on the roll-up: ||F|| 3600x that of standing still, yet 5 Newton
+            # iterations instead of 9); standing still follows, with the moved supports first
+            # applied or lifted (the model's preference first, the other as the last attempt)
+            lift_first = bool(getattr(self.model, "lift_supports", False))
+            attempts = [lift_first, not lift_first]
+            if previous is not None and self.predictor:
+                attempts.insert(0, None)
+            for attempt in attempts:
+                u.x.array[:] = saved if attempt is not None else u.x.array
+                ok, its, fnorm, reason = self._solve_at(target, saved, lift=bool(attempt))
                 total_its += its
+                if ok:
+                    break
             if ok:
                 previous = (lam, saved)
                 lam, cuts = target, 0
                 if its <= 6:
                     dlam = min(nominal, 2.0 * dlam)
-                history = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
+                history = list(self._history)
                 rec = StepRecord(
                     target,
                     its,
@@ -260,6 +386,8 @@ class StaticSolver:
                     list(self._updates),
                 )
                 steps.append(rec)
+                if accept is not None:
+                    accept()
                 log.info("load factor %.6g: %d Newton iterations (%s)", target, its, reason)
                 if on_step is not None:
                     on_step(rec)
@@ -282,7 +410,7 @@ class StaticSolver:
         solve_time = time.perf_counter() - t0
         converged = lam >= 1.0 - 1e-14
         return StaticResult(
-            converged, steps, total_its, rejected, self.jit_time, solve_time, message
+            converged, steps, total_its, rejected, self.jit_time, solve_time, message, note
         )
 
     def destroy(self) -> None:
