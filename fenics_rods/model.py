@@ -109,8 +109,14 @@ class FourFieldStatics:
         self.solver_defaults: dict = {}
 
         # r = o + Q rho; T = the completed frame except at clamps (see fenics_rods.elements).
+        # A sliding clamp fixes the position components normal to its axis: Q's first column
+        # is that axis (the rod's straight direction), so the slide is rho[0], left free.
         d0 = rod.curve.tangent(np.array([0.0]))[0]
-        completed = np.eye(3) if plane_normal is None else orthonormal_basis(d0, self.plane_normal)
+        sliding = any(getattr(s, "slide", False) for s in supports)
+        if plane_normal is not None:
+            completed = orthonormal_basis(d0, self.plane_normal)
+        else:
+            completed = orthonormal_basis(d0) if sliding else np.eye(3)
         self.frame_matrix = np.ascontiguousarray(completed[:, : self.layout.dim])
         self.offset_point = np.asarray(rod.end_points[0], dtype=float)
         self.frame = fem.Constant(domain, self.frame_matrix)

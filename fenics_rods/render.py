@@ -189,6 +189,53 @@ def _fit_camera(camera: Any, points: np.ndarray, pad: float, aspect: float, titl
     camera.parallel_scale = half_h
 
 
+def _support_glyphs(
+    pv: ModuleType, kind: str, point: np.ndarray, tangent: np.ndarray, tube_r: float
+) -> list[tuple[Any, str]]:
+    """The meshes of a support symbol at ``point`` (tangent: the rod's direction there, pointing
+    into the rod): a clamp is a wall normal to the tangent behind the end, a pin a ball on a
+    cone, a sliding clamp a wall on a rail along the tangent."""
+    t = np.asarray(tangent, dtype=float)
+    t = t / np.linalg.norm(t)
+    p = np.asarray(point, dtype=float)
+    if kind == "pinned":
+        ball = pv.Sphere(radius=1.6 * tube_r, center=p, theta_resolution=24)
+        cone = pv.Cone(
+            center=p - 4.0 * tube_r * t,
+            direction=t,
+            height=5.0 * tube_r,
+            radius=3.0 * tube_r,
+            resolution=24,
+        )
+        return [(ball, "dimgray"), (cone, "silver")]
+    # a plate normal to the tangent, behind the end
+    wall = pv.Cylinder(
+        center=p - 0.6 * tube_r * t,
+        direction=t,
+        radius=4.5 * tube_r,
+        height=1.2 * tube_r,
+        resolution=32,
+    )
+    glyphs = [(wall, "dimgray")]
+    if kind == "sliding":
+        rail = pv.Cylinder(
+            center=p, direction=t, radius=0.5 * tube_r, height=14 * tube_r, resolution=16
+        )
+        glyphs.append((rail, "black"))
+    return glyphs
+
+
+def planar_normal(points: np.ndarray, tol: float = 1e-9) -> np.ndarray | None:
+    """The unit normal of the plane the points lie in (to ``tol`` of their extent), or None
+    when they do not lie in one plane (or on one line)."""
+    pts = np.asarray(points, dtype=float)
+    centred = pts - pts.mean(axis=0)
+    _, sing, vt = np.linalg.svd(centred, full_matrices=False)
+    if sing.size < 3 or sing[0] == 0 or sing[1] <= tol * sing[0] or sing[2] > tol * sing[0]:
+        return None
+    return vt[2]
+
+
 def render_rod(
     points: np.ndarray,
     path: str | os.PathLike[str],
@@ -200,6 +247,8 @@ def render_rod(
     window_size: tuple[int, int] = (1200, 800),
     view_normal: np.ndarray | None = None,
     axis: np.ndarray | None = None,
+    supports: list[tuple[str, np.ndarray, np.ndarray]] | None = None,
+    up: np.ndarray | None = None,
 ) -> pathlib.Path:
     """Render a rod centreline off-screen as a shaded tube and save it as a PNG.
 
@@ -232,6 +281,11 @@ def render_rod(
         axis: optional (n, 3) first section axis e1 at each point: a dark stripe is drawn
             along the tube surface on that side, so that the section's orientation and
             twist show.
+        supports: optional (kind, point, tangent) of each supported end, kind "clamped" (a
+            wall normal to the tangent), "pinned" (a dark ball on a cone) or "sliding" (a wall
+            on a rail along the tangent); the s = 0 sphere is drawn only where no support is.
+        up: optional direction shown upwards in a view along ``view_normal`` (e.g. against
+            gravity); the default puts the start tangent to the right.
 
     Returns:
         The absolute path of the written PNG.
@@ -322,8 +376,13 @@ def render_rod(
             ref_c = _drop_repeated(ref, tol)[0]
             ref_tube = _polyline(pv, ref_c).tube(radius=0.35 * tube_r, n_sides=16)
             plotter.add_mesh(ref_tube, color="grey", opacity=0.35, smooth_shading=True)
-        marker = pv.Sphere(radius=1.8 * tube_r, center=pts[0], theta_resolution=24)
-        plotter.add_mesh(marker, color=marker_colour, smooth_shading=True)
+        supported = supports or []
+        if not any(np.linalg.norm(p - pts[0]) <= tol for _, p, _ in supported):
+            marker = pv.Sphere(radius=1.8 * tube_r, center=pts[0], theta_resolution=24)
+            plotter.add_mesh(marker, color=marker_colour, smooth_shading=True)
+        for kind, point, tangent in supported:
+            for mesh, colour in _support_glyphs(pv, kind, point, tangent, tube_r):
+                plotter.add_mesh(mesh, color=colour, smooth_shading=True)
         if title:
             plotter.add_text(title, position="upper_edge", font_size=14, color="black", font=_FONT)
         plotter.add_axes(color="black")
@@ -334,13 +393,21 @@ def render_rod(
             n = np.asarray(view_normal, dtype=float)
             n = n / np.linalg.norm(n)
             start = ref if ref is not None else pts
-            up = np.cross(n, start[1] - start[0])
+            if up is not None:
+                up = np.asarray(up, dtype=float) - np.dot(up, n) * n
+            if up is None or np.linalg.norm(up) < 1e-12:
+                up = np.cross(n, start[1] - start[0])
             if np.linalg.norm(up) < 1e-12 * np.linalg.norm(start[1] - start[0]):
                 up = np.eye(3)[np.argmin(np.abs(n))]
                 up = up - np.dot(up, n) * n
             plotter.view_vector(tuple(n), viewup=tuple(up / np.linalg.norm(up)))
         plotter.reset_camera()
-        _fit_camera(plotter.camera, everything, 1.8 * tube_r, width / height, bool(title))
+        # the support symbols reach ~7 tube radii beyond their ends
+        shown = [everything] + [
+            np.asarray(p) - 7.0 * tube_r * np.asarray(t) / np.linalg.norm(t)
+            for _, p, t in supported
+        ]
+        _fit_camera(plotter.camera, np.vstack(shown), 5.0 * tube_r, width / height, bool(title))
         plotter.reset_camera_clipping_range()
         plotter.screenshot(str(out))
     finally:

@@ -16,6 +16,7 @@ from fenics_rods import DOLFINX_VERSION, __version__, elements, io, recovery
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.forms import kinetic
 from fenics_rods.forms.four_field import Quadrature
+from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.meshes import StraightCentreline, create_rod_mesh, graded_parameters
 from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve, Ring
 from fenics_rods.meshes.interval import Orientation, RodMesh
@@ -235,13 +236,29 @@ def run(
     """Solve a scene; write summary.json, history.csv, rod.xdmf and rod.png to out_dir.
 
     Files are staged and moved into ``out_dir`` only when the run ends (converged or not), so
-    a run that fails on the way leaves ``out_dir`` untouched.
+    a run that fails on the way leaves ``out_dir`` untouched. ``summary.json["wall_time_s"]``
+    splits the wall time: ``jit`` is every form compilation (or cache load) wherever it
+    happens (:class:`fenics_rods.jitclock.JitClock`); ``solve``, ``modes`` and ``stability``
+    exclude it.
     """
+    with JitClock() as clock:
+        result = _run(scene, out_dir, comm, orientation, progress, clock)
+    return result
+
+
+def _run(
+    scene: Scene,
+    out_dir: str | Path | None,
+    comm: MPI.Comm,
+    orientation: Orientation,
+    progress: Callable[[int, int, float], None] | None,
+    clock: JitClock,
+) -> RunResult:
     t_start = time.perf_counter()
     model = build_model(scene, comm, orientation)
     build_time = time.perf_counter() - t_start
     if scene.analysis.type == "dynamic":
-        outcome = _run_dynamic(scene, model, out_dir, comm, t_start, progress)
+        outcome = _run_dynamic(scene, model, out_dir, comm, t_start, progress, clock)
         outcome.build_time = build_time
         return outcome
     static_options, modal_options = _split_options(scene.petsc_options)
@@ -278,6 +295,7 @@ def run(
         if stability is not None and scene.analysis.stability == "steps":
             step_stability.append(stability().as_dict())
 
+    solve_clock = Stopwatch(clock)
     try:
         if solver is None:
             log.info("no loads and no moving supports: the modes are about the reference state")
@@ -286,6 +304,7 @@ def run(
             result = solver.solve(
                 scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
             )
+        solve_time = solve_clock.read()
     except BaseException:
         if writer is not None:
             writer.close()
@@ -298,10 +317,12 @@ def run(
     if writer is not None:
         writer.close()
     final_stability = None
+    stability_clock = Stopwatch(clock)
     if stability is not None:
         if result.converged:
             final_stability = step_stability[-1] if step_stability else stability().as_dict()
         stability.destroy()
+    stability_time = stability_clock.read()
 
     history = []
     for i, rec in enumerate(result.steps, start=1):
@@ -332,8 +353,8 @@ def run(
         ],
         "wall_time_s": {
             "total": time.perf_counter() - t_start,
-            "jit": result.jit_time,
-            "solve": result.solve_time,
+            "jit": clock.seconds,
+            "solve": solve_time,
         },
         "mpi_size": comm.size,
         "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
@@ -362,13 +383,14 @@ def run(
             summary["converged"], summary["message"] = False, str(err)
         else:
             summary["wall_time_s"]["modes"] = modal.solve_time
-            summary["wall_time_s"]["jit"] += modal.jit_time
-        summary["wall_time_s"]["total"] = time.perf_counter() - t_start
+    if stability is not None:
+        summary["wall_time_s"]["stability"] = stability_time
     files: dict[str, Path] = {}
     if stage is not None:
         if modal is not None:
             _write_modes(model, modal, stage, summary, scene.output.xdmf)
         rendered = scene.output.png and _render(model, comm, stage.path("rod.png"), scene)
+        _finish_times(summary, t_start, clock)
         if comm.rank == 0:
             io.write_history(stage.path("history.csv"), history)
             io.write_json(stage.path("summary.json"), summary)
@@ -383,7 +405,14 @@ def run(
             else []
         )
         files = {n: out / n for n in names}
+    _finish_times(summary, t_start, clock)
     return RunResult(converged, model, result, summary, history, files, build_time)
+
+
+def _finish_times(summary: dict, t_start: float, clock: JitClock) -> None:
+    """The run's total wall time and all of its JIT time so far."""
+    summary["wall_time_s"]["total"] = time.perf_counter() - t_start
+    summary["wall_time_s"]["jit"] = clock.seconds
 
 
 #: pseudo-transient continuation of a rod that may rotate about a pin: the regularisation
@@ -407,12 +436,13 @@ def _run_dynamic(
     out_dir: str | Path | None,
     comm: MPI.Comm,
     t_start: float,
-    progress: Callable[[int, int, float], None] | None = None,
+    progress: Callable[[int, int, float], None] | None,
+    clock: JitClock,
 ) -> RunResult:
     """A dynamic run (fenics_rods.runner_dynamics) with the common summary and files."""
     from fenics_rods.runner_dynamics import run_dynamic
 
-    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, progress)
+    ok, parts, history, staged = run_dynamic(scene, model, out_dir, comm, progress, clock)
     tip = model.end_state("end")
     summary = {
         "converged": ok,
@@ -420,12 +450,13 @@ def _run_dynamic(
         "model": model_report(scene) | {"dofs": model.dofs, "inertia": scene.inertia},
         "tip": {k: tip[k] for k in _TIP_KEYS if k in tip},
     } | parts
-    summary["wall_time_s"]["total"] = time.perf_counter() - t_start
     summary["scene"] = scene.describe()
     files: dict[str, Path] = {}
     stage = staged.get("stage")
+    _finish_times(summary, t_start, clock)
     if stage is not None:
         rendered = scene.output.png and _render(model, comm, stage.path("rod.png"), scene)
+        _finish_times(summary, t_start, clock)
         if comm.rank == 0:
             io.write_json(stage.path("summary.json"), summary)
         stage.commit()
@@ -487,11 +518,9 @@ def _modes(scene: Scene, model: FourFieldStatics, options: dict, summary: dict) 
         target=-scale if free else 0.0,
     )
     placeholder = fem.Function(model.space)
-    t_jit = time.perf_counter()
     measures = {
         name: fem.form(m) for name, m in model.motion_measures(placeholder, inertia).items()
     }
-    modal.jit_time += time.perf_counter() - t_jit
     shares = mode_fractions(modal.modes, placeholder, measures)
     prestressed = scene.prestressed
     omega = modal.omega
@@ -569,6 +598,17 @@ def recovered_axis(model: FourFieldStatics, nodal: dict) -> np.ndarray:
     return recovery.recovered_axis(model.rod.curve, nodal)
 
 
+def _support_symbols(scene: Scene, nodal: dict) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(kind, point, tangent into the rod) of each supported end for the picture."""
+    out = []
+    for bc, k, sign in ((scene.bcs[0], 0, 1.0), (scene.bcs[1], -1, -1.0)):
+        if bc.type == "free":
+            continue
+        kind = "sliding" if bc.slide else bc.type
+        out.append((kind, nodal["r"][k], sign * nodal["d"][k]))
+    return out
+
+
 def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
     """PNG of the deformed rod (rank 0); a failed picture is a warning, not a failed run."""
     nodal = io.gather_centreline(model, comm)
@@ -580,12 +620,19 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
         axis = nodal.get("e1")
         if axis is None and twist is not None:  # the decoupled path: Lambda from (r, psi)
             axis = recovered_axis(model, nodal)
+        supports = _support_symbols(scene, nodal)
         if model.rod.closed:  # close the loop: the seam vertex again at S = L
             nodal = {k: np.concatenate([v, v[:1]]) for k, v in nodal.items()}
             reference = np.concatenate([reference, reference[:1]])
             axis = None if axis is None else np.concatenate([axis, axis[:1]])
         try:
-            from fenics_rods.render import render_rod
+            from fenics_rods.render import planar_normal, render_rod
+
+            # a scene that stays in a plane is drawn normal to it (also the mixed principle's,
+            # solved in 3D: a deep arch seen obliquely hides its shape)
+            view = scene.plane_normal
+            if view is None:
+                view = planar_normal(np.vstack([nodal["r"], reference]))
 
             render_rod(
                 nodal["r"],
@@ -596,7 +643,11 @@ def _render(model: FourFieldStatics, comm: MPI.Comm, path: Path, scene: Scene) -
                 axis=axis,
                 title=f"{Path(scene.source).stem}: {model.principle} principle, "
                 f"{scene.analysis.type}",
-                view_normal=scene.plane_normal,
+                view_normal=view,
+                supports=supports,
+                up=next(
+                    (-np.asarray(ld.value) for ld in scene.loads if ld.type == "gravity"), None
+                ),
             )
             ok = True
         except Exception as err:  # the results stand without the picture

@@ -14,11 +14,10 @@ from mpi4py import MPI
 
 from fenics_rods import DOLFINX_VERSION, __version__, io
 from fenics_rods.errors import ConvergenceError
-from fenics_rods.forms import kinetic
+from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.model import FourFieldStatics
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
-from fenics_rods.solvers.statics import StaticSolver
 
 log = logging.getLogger(__name__)
 
@@ -60,26 +59,30 @@ def initial_state(
 ) -> tuple[bool, str]:
     """Set u (reference or static pre-solve of initial.loads) and the uniform velocity."""
     init = scene.initial
+    tangent = model  # whose Jacobian at the initial state gives the release modes
     if init.state == "static":
-        from fenics_rods.runner import build_model
+        from fenics_rods.runner import build_model, static_solver
 
         pre = build_model(scene, comm, loads=init.loads, mesh=model.rod)
-        solver = StaticSolver(pre, scene.petsc_options)
+        solver = static_solver(scene, pre, scene.petsc_options)
         result = solver.solve(scene.analysis.load_steps, scene.analysis.max_step_cuts)
         solver.destroy()
         if not result.converged:
             return False, f"the static pre-solve of initial.load did not converge: {result.message}"
         model.u.x.array[:] = pre.u.x.array
         model.u.x.scatter_forward()
+        pre.set_load_factor(1.0)
+        tangent = pre  # the pre-stressed stiffness under the loads that hold the state
     if init.mode is not None:
+        from fenics_rods.runner import section_inertia
         from fenics_rods.solvers.modal import solve_modes
 
-        def const(v: float) -> fem.Constant:
-            return fem.Constant(model.rod.mesh, default_scalar_type(v))
-
-        translational = kinetic.Inertia("translational", const(scene.rod.rhoA))
         modal = solve_modes(
-            model.jacobian, model.mass_form(translational), model.bcs, model.space, init.mode
+            tangent.jacobian,
+            tangent.mass_form(section_inertia(scene, model.rod.mesh)),
+            tangent.bcs,
+            tangent.space,
+            init.mode,
         )
         shape = modal.modes[init.mode - 1].x.array
         rho = shape.reshape(-1, model.layout.block_size)[:, model.layout.rho]
@@ -104,6 +107,7 @@ def run_dynamic(
     out_dir: str | Path | None,
     comm: MPI.Comm,
     progress: Callable[[int, int, float], None] | None = None,
+    clock: JitClock | None = None,
 ) -> tuple[bool, dict, list[dict], dict]:
     """Integrate from t = 0 to t_end; returns (converged, summary parts, history, files).
 
@@ -185,7 +189,7 @@ def run_dynamic(
         )
 
     record(0.0, 0)
-    rejected, t_solve = 0, time.perf_counter()
+    rejected, stepping = 0, Stopwatch(clock or JitClock())
     try:
         for k in range(1, steps + 1 if ok else 1):
             try:
@@ -203,7 +207,7 @@ def run_dynamic(
         integrator.destroy()
         if writer is not None:
             writer.close()
-    solve = time.perf_counter() - t_solve
+    solve = stepping.read()  # the stepping without the forms it compiled on the way
     e = np.array([row["total"] for row in history])
     # relative to |E0|, or to the largest kinetic energy when E0 = 0 (a rod released from its
     # reference state, set moving by gravity: a swinging pendulum)
@@ -225,7 +229,7 @@ def run_dynamic(
             "max_relative_drift": float(np.max(np.abs(e - e[0])) / scale),
         },
         "newton_iterations": int(sum(row["newton_iterations"] for row in history)),
-        "wall_time_s": {"jit": jit, "solve": solve},
+        "wall_time_s": {"jit": clock.seconds if clock is not None else jit, "solve": solve},
         "mpi_size": comm.size,
         "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
     }

@@ -25,7 +25,10 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from scipy.special import zeta
+#: Riemann's zeta(5) (Apery-like constant, to double precision; scipy.special.zeta(5) gives
+#: the same double, whose import alone took 0.37 s of every run's start-up)
+ZETA_5 = 1.0369277551433699
+
 
 __all__ = [
     "MassProperties",
@@ -150,7 +153,7 @@ def rectangle_torsion_constant(width: float, height: float) -> float:
     h = _positive("height", height)
     a, b = min(w, h), max(w, h)
     ratio = b / a
-    odd_sum = (1.0 - 2.0**-5) * float(zeta(5.0))
+    odd_sum = (1.0 - 2.0**-5) * ZETA_5
     correction = 0.0
     n = 1
     while True:

@@ -22,6 +22,7 @@ class Support(Protocol):
     twist: float | None
     motion: tuple[tuple[float, float, float], float] | None
     rotation: tuple[float, float, float] | None
+    slide: bool
 
 
 @dataclass
@@ -142,11 +143,15 @@ def end_support(
         return None
     domain = space.mesh
     bcs, position = [], []
+    # a sliding clamp leaves rho[0], the position along its axis (Q's first column), free
+    slides = bool(getattr(support, "slide", False))
     for i in range(layout.dim):
         c = fem.Constant(domain, default_scalar_type(0.0))
+        position.append(c)
+        if slides and i == 0:
+            continue
         dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
         bcs.append(fem.dirichletbc(c, dofs, space.sub(i)))
-        position.append(c)
     twist, axis = None, None
     if support.type == "clamped" and layout.with_frame:
         assert reference_axis is not None

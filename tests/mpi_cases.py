@@ -136,6 +136,43 @@ CASES["dynamics"] = (
 )
 
 
+# both ends clamped, the end turned by 12 rad about the axis in 10 asked-for load steps (a
+# flagged run of the external sweep: 2 ranks once reproduced its wrong twist exactly)
+CASES["twist"] = (
+    cantilever(
+        32,
+        GJ=0.7,
+        bc=[
+            {"end": "start", "type": "clamped"},
+            {"end": "end", "type": "clamped", "twist": 12.0},
+        ],
+        analysis={"load_steps": 10},
+    ),
+    "alternate",
+)
+
+
+# a heavy rod hanging from a pin under a side force (pseudo-transient continuation), with the
+# stability of its final state
+CASES["hanging"] = (
+    {
+        "rod": {
+            "length": 1.0,
+            "elements": 32,
+            "direction": [0.0, -1.0, 0.0],
+            "stiffness": {"EA": 1e6, "EI": 0.05},
+            "inertia": {"rhoA": 1.0},
+        },
+        "bc": [{"end": "start", "type": "pinned"}],
+        "load": [
+            {"type": "gravity", "value": [0.0, -1.0, 0.0]},
+            {"type": "force", "end": "end", "value": [0.3, 0.0, 0.0]},
+        ],
+    },
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -148,6 +185,7 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "vertices": None if nodal is None else nodal["r"].tolist(),
         "omega": result.summary.get("modes", {}).get("omega"),
         "resultants": result.summary.get("resultants"),
+        "stability": result.summary.get("stability"),
         "tip_history": [[r["tip_x"], r["tip_y"], r["tip_z"], r["total"]] for r in result.history]
         if "total" in (result.history or [{}])[0]
         else None,

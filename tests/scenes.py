@@ -83,9 +83,34 @@ def tip(result: RunResult) -> np.ndarray:
     return np.array(result.summary["tip"]["position"])
 
 
+def vertex_fields(result: RunResult) -> dict[str, np.ndarray]:
+    """Owned vertex values of the resultant fields and S (serial tests: all vertices),
+    ordered by S."""
+    from fenics_rods.resultants import Resultants
+
+    fields = Resultants(result.model)
+    fields.update()
+    nloc = result.model.space.dofmap.index_map.size_local
+    out = {"S": result.model.rod.arclength.x.array[:nloc]}
+    for name, f in fields.functions.items():
+        bs = f.function_space.dofmap.index_map_bs
+        out[name] = f.x.array.reshape(-1, bs)[:nloc] if bs > 1 else f.x.array[:nloc]
+    order = np.argsort(out["S"])
+    return {k: v[order] for k, v in out.items()}
+
+
 def observed_order(n: list[int], err: list[float]) -> float:
     """Least-squares slope of log(err) against log(1/n)."""
     return -float(np.polyfit(np.log(n), np.log(err), 1)[0])
 
 
-__all__ = ["REPO", "cantilever", "cli", "math", "observed_order", "solve", "tip"]
+__all__ = [
+    "REPO",
+    "cantilever",
+    "cli",
+    "math",
+    "observed_order",
+    "solve",
+    "tip",
+    "vertex_fields",
+]

@@ -24,7 +24,7 @@ def test_run_writes_results(tmp_path):
     assert summary["model"] == summary["model"] | {"principle": "four-field", "dofs": 65 * 4}
     for key in ("newton_iterations", "load_steps", "wall_time_s", "mpi_size", "versions"):
         assert key in summary
-    assert set(summary["wall_time_s"]) == {"total", "jit", "solve"}
+    assert set(summary["wall_time_s"]) == {"total", "jit", "solve", "stability"}
     ref = extensible_elastica(5.0, 1e4)
     tip = summary["tip"]["position"]
     assert math.hypot(tip[0] - ref.x_tip, tip[1] - ref.y_tip) <= 1e-6
@@ -174,3 +174,47 @@ def test_check_and_run_report_the_mixed_principle(tmp_path):
     xdmf = (out / "rod.xdmf").read_text()
     for name in ("position", "director", "e1", "e2", "moment"):
         assert f'Name="{name}"' in xdmf
+
+
+JIT_SCENES = {
+    "static": '[[load]]\ntype = "force"\nend = "end"\nvalue = [0.0, 0.5, 0.0]\n',
+    "modal": '[analysis]\ntype = "modal"\nmodes = 2\n',
+    "dynamic": '[analysis]\ntype = "dynamic"\nt_end = 0.02\ndt = 0.01\n',
+}
+
+
+@pytest.mark.parametrize("kind", list(JIT_SCENES))
+def test_jit_is_counted_as_jit_with_an_empty_cache(tmp_path, kind):
+    """Every analysis type, run twice with an empty JIT cache of its own: the first run's
+    compilation is reported as jit, not as solve (or modes) time -- cold, jit exceeds the
+    rest by far -- and the second, warm run's jit is a fraction of the cold one."""
+    import os
+    import subprocess
+    import sys
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(
+        "[rod]\nlength = 1.0\nelements = 8\n[rod.stiffness]\nEA = 1e3\nEI = 1.0\n"
+        "[rod.inertia]\nrhoA = 1.0\n" + '[[bc]]\nend = "start"\ntype = "clamped"\n'
+        "[output]\npng = false\nxdmf = false\n" + JIT_SCENES[kind]
+    )
+    env = os.environ | {"XDG_CACHE_HOME": str(tmp_path / "cache")}
+    times = []
+    for attempt in ("cold", "warm"):
+        out = tmp_path / attempt
+        proc = subprocess.run(
+            [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env=env,
+            check=False,
+        )
+        assert proc.returncode == 0, proc.stderr
+        times.append(json.loads((out / "summary.json").read_text())["wall_time_s"])
+    cold, warm = times
+    spent = {k: v for k, v in cold.items() if k not in ("jit", "total")}
+    print(f"{kind}: cold {cold}, warm {warm}")
+    assert list((tmp_path / "cache" / "fenics").glob("*.so"))  # it did compile there
+    assert cold["jit"] > 5 * sum(spent.values())
+    assert warm["jit"] < 0.2 * cold["jit"]

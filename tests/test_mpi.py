@@ -34,6 +34,17 @@ def test_two_ranks_match_serial(parallel, name):
     assert math.isclose(par["tip"]["twist"], serial["tip"]["twist"], abs_tol=1e-10)
     diff = np.max(np.abs(np.array(par["vertices"]) - np.array(serial["vertices"])))
     assert diff <= 1e-10
+    if serial["stability"] is not None:
+        # the same count; the lowest eigenvalues to the round-off of a tangent with
+        # EA L^2/EI = 1e8 (measured: 3.4e-8 relative on the graded case)
+        assert (
+            par["stability"]["negative_eigenvalues"] == serial["stability"]["negative_eigenvalues"]
+        )
+        assert np.allclose(
+            par["stability"]["lowest_eigenvalues"],
+            serial["stability"]["lowest_eigenvalues"],
+            rtol=1e-6,
+        )
     if serial["tip_history"] is not None:  # 100 time steps
         assert np.allclose(par["tip_history"], serial["tip_history"], rtol=0, atol=1e-9)
     if serial["resultants"] is not None:  # n, m (mu, eta; e1, e2) at both ends

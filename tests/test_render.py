@@ -166,3 +166,32 @@ def test_stripe_is_black_on_the_tube(tmp_path: Path) -> None:
     assert dark[1] > dark[0] + 500, dark
     with pytest.raises(SceneError):
         render_rod(points, tmp_path / "bad.png", axis=axis[:10])
+
+
+def test_planar_normal_of_plane_curves_only() -> None:
+    """The view normal of a planar picture: a circle's axis; none for a line or a helix."""
+    from fenics_rods.render import planar_normal
+
+    normal = planar_normal(_circle())
+    assert normal is not None and abs(abs(normal[2]) - 1.0) < 1e-12
+    tilted = _circle() @ np.array([[1.0, 0, 0], [0, 0.6, 0.8], [0, -0.8, 0.6]])
+    assert np.allclose(np.abs(planar_normal(tilted)), [0.0, 0.8, 0.6], atol=1e-12)
+    assert planar_normal(_straight()) is None
+    assert planar_normal(_helix()) is None
+
+
+@pytest.mark.parametrize("kind", ["clamped", "pinned", "sliding"])
+def test_every_support_is_drawn(kind: str, tmp_path: Path) -> None:
+    """A support symbol at each supported end: the picture differs from the one without it."""
+    points = _planar()
+    tangent = points[1] - points[0]
+    plain = render_rod(points, tmp_path / "plain.png", view_normal=np.array([0.0, 0.0, 1.0]))
+    marked = render_rod(
+        points,
+        tmp_path / "marked.png",
+        view_normal=np.array([0.0, 0.0, 1.0]),
+        supports=[(kind, points[0], tangent), (kind, points[-1], points[-2] - points[-1])],
+    )
+    a, b = _read_rgb(plain), _read_rgb(marked)
+    _assert_rod_visible(b)
+    assert np.mean(np.any(a != b, axis=2)) > 0.002  # the symbols changed the picture

@@ -8,24 +8,9 @@ import json
 
 import numpy as np
 import pytest
-from scenes import cantilever, solve
+from scenes import cantilever, solve, vertex_fields
 
 from fenics_rods.cli import main as cli_main
-
-
-def vertex_fields(result) -> dict[str, np.ndarray]:
-    """Owned vertex values of the resultant fields and S (serial tests: all vertices)."""
-    from fenics_rods.resultants import Resultants
-
-    fields = Resultants(result.model)
-    fields.update()
-    nloc = result.model.space.dofmap.index_map.size_local
-    out = {"S": result.model.rod.arclength.x.array[:nloc]}
-    for name, f in fields.functions.items():
-        bs = f.function_space.dofmap.index_map_bs
-        out[name] = f.x.array.reshape(-1, bs)[:nloc] if bs > 1 else f.x.array[:nloc]
-    order = np.argsort(out["S"])
-    return {k: v[order] for k, v in out.items()}
 
 
 def propped_cantilever(elements: int, principle: str, q: float = -1e-4) -> dict:

@@ -23,7 +23,6 @@ from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicSpline
 
 
 class ReferenceCurve(Protocol):
@@ -489,6 +488,8 @@ class PolylineCurve:
         self.bc_type = bc_type
         u = np.concatenate([[0.0], np.cumsum(chords)])
         self._u = u
+        from scipy.interpolate import CubicSpline  # only for point curves (start-up time)
+
         self._x = CubicSpline(u, points, axis=0, bc_type=bc_type)
         self._dx = self._x.derivative(1)
         self._ddx = self._x.derivative(2)
@@ -634,6 +635,8 @@ class PolylineCurve:
         d = self._dx(grid_u)
         t = d / np.linalg.norm(d, axis=1)[:, None]
         r = double_reflection(x, t, _perpendicular("normal", t[0], normal))
+        from scipy.interpolate import CubicSpline  # only for point curves (start-up time)
+
         self._g = CubicSpline(grid_s, r, axis=0)
         self._dg = self._g.derivative(1)
 

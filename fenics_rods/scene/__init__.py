@@ -15,6 +15,7 @@ from fenics_rods.scene.checks import (
     _check_mass,
     _check_planar_effect,
     _check_points,
+    _check_slide,
     _check_supports,
     _check_torsion,
     _rigid_motion_allowed,
@@ -160,6 +161,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     if not free_modal(rod, bcs, every_load, analysis, torsion):
         _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
     _check_mass(rod, every_load)
+    _check_slide(rod, bcs)
     if principle == "four-field":
         _check_planar_effect(rod, bcs, every_load, effects)
     _check_inertia(rod, effects, analysis, torsion)

@@ -119,6 +119,35 @@ def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: boo
         )
 
 
+def _check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
+    """A sliding clamp: on a straight rod (its axis is the rod's direction), turned only about
+    that axis, with the other end holding the rod's axial position (clamped or pinned)."""
+    sliding = [k for k, bc in enumerate(bcs) if bc.slide]
+    if not sliding:
+        return
+    k = sliding[0]
+    if rod.shape.kind != "straight":
+        raise SceneError(
+            f"bc[{k}].slide",
+            "a sliding clamp slides along the axis of a straight rod; rod.shape is "
+            f'"{rod.shape.kind}"',
+        )
+    other = bcs[1 - k]
+    if other.slide or other.type == "free":
+        raise SceneError(
+            f"bc[{k}].slide",
+            "the rod could slide as a whole along its axis: the other end must be clamped or "
+            "pinned, and not slide",
+        )
+    rotation = bcs[k].rotation
+    if rotation is not None and _norm(_cross(rotation, rod.direction)) > 1e-12 * _norm(rotation):
+        raise SceneError(
+            f"bc[{k}].rotation",
+            f"a sliding clamp may turn only about its axis {_show(rod.direction)}: the "
+            f"rotation vector must be parallel to it, got {_show(rotation)}",
+        )
+
+
 def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:
     for k, load in enumerate(loads):
         if load.type == "gravity" and rod.rhoA is None:

@@ -149,6 +149,9 @@ class BC:
             analysis, or None.
         rotation: a rotation vector theta (axis theta/|theta|, angle |theta| [rad], any
             size): the clamped section turns by lambda theta over the load steps, or None.
+        slide: a sliding clamp: the section's rotation is prescribed (fixed, or turned by
+            twist or a rotation about the clamp's axis), its position free along that axis
+            (with a dead axial force: Greenhill's end condition).
     """
 
     end: str
@@ -158,6 +161,7 @@ class BC:
     twist: float | None
     motion: tuple[Vec3, float] | None = None
     rotation: Vec3 | None = None
+    slide: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -242,8 +246,8 @@ class Initial:
             t = 0, when the scene's own loads act instead).
         loads: the loads of the static pre-solve.
         velocity: a uniform initial velocity of the centreline, or None (at rest).
-        mode: release in the shape of this vibration mode (1 = first) about the reference,
-            or None.
+        mode: release in the shape of this vibration mode (1 = first) about the initial
+            state (the reference, or the pre-stressed static state), or None.
         amplitude: the largest nodal displacement of that mode shape.
     """
 

@@ -61,7 +61,7 @@ _TOP_KEYS = (
     "reference",  # read by fenics_rods.scene.reference (used by `fenics-rods study`)
 )
 _INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude")
-_BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion")
+_BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion", "slide")
 _MOTION_KEYS = ("amplitude", "frequency")
 #: [[bc]] targets: the support types that may have them, and what they do
 _BC_TARGETS = {
@@ -70,6 +70,7 @@ _BC_TARGETS = {
     "twist": (("clamped",), "has a prescribed twist"),
     "rotation": (("clamped",), "has a prescribed rotation"),
     "motion": (("clamped", "pinned"), "can be shaken"),
+    "slide": (("clamped",), "can slide along its axis"),
 }
 _LOAD_KEYS = ("type", "end", "value", "at", "follower")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
@@ -153,6 +154,9 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                     "shakes the end about its reference position: give motion or position, "
                     "not both",
                 )
+        slide = _bool(table.get("slide", False), f"{key}.slide")
+        if slide:
+            _check_slide(key, direction, motion)
         found[end] = BC(
             end=end,
             type=kind,
@@ -161,9 +165,23 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
             twist=twist,
             motion=motion,
             rotation=rotation,
+            slide=slide,
         )
     free = {e: BC(e, "free", None, None, None) for e in ENDS}
     return found.get("start", free["start"]), found.get("end", free["end"])
+
+
+def _check_slide(key: str, direction: Vec3 | None, motion: tuple | None) -> None:
+    """A sliding clamp's axis is its reference tangent and must stay put: it may turn about
+    it (twist, or a rotation along it: scene.checks), not to another direction."""
+    if direction is not None:
+        raise SceneError(
+            f"{key}.direction",
+            "a sliding clamp slides along its own axis, which must not turn: remove direction "
+            "(a twist about the axis is allowed)",
+        )
+    if motion is not None:
+        raise SceneError(f"{key}.motion", "a sliding clamp cannot be shaken; remove motion")
 
 
 def _parse_initial(value: object) -> Initial:
@@ -179,8 +197,6 @@ def _parse_initial(value: object) -> Initial:
     mode = amplitude = None
     if "mode" in table:
         mode = _integer(table["mode"], "initial.mode", "an integer >= 1", lambda n: n >= 1)
-        if state != "reference":
-            raise SceneError("initial.mode", 'is used only with initial.state = "reference"')
         amplitude = _real(
             _required(table, "amplitude", "initial", _POSITIVE),
             "initial.amplitude",

@@ -397,10 +397,14 @@ class StaticSolver:
             u.x.scatter_forward()
             self.model.set_load_factor(lam)
             if cuts >= max_step_cuts:
+                advice = (
+                    "Use more rod.elements."
+                    if "does not resolve" in reason
+                    else "Use more analysis.load_steps, or check the scene for an instability."
+                )
                 message = (
                     f"Newton did not converge at load factor {target:.6g} ({reason}) after "
-                    f"{cuts} step cuts; last converged load factor {lam:.6g}. Use more "
-                    "analysis.load_steps, or check the scene for an instability."
+                    f"{cuts} step cuts; last converged load factor {lam:.6g}. {advice}"
                 )
                 log.warning(message)
                 break

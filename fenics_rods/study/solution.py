@@ -86,7 +86,7 @@ def run_point(
     after = clock.read()
     peak = memory.peak_mb()
     summary = result.summary
-    jit = result.build_time + float(summary["wall_time_s"]["jit"])
+    jit = float(summary["wall_time_s"]["jit"])  # every compilation, the build's included
     model = result.model
     record = RunRecord(
         index=point.index,
