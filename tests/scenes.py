@@ -55,16 +55,20 @@ def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     )
 
 
-def run_cli_scene(text: str, folder: Path) -> tuple[subprocess.CompletedProcess[str], dict]:
-    """Write a scene file, run ``fenics-rods run`` on it into folder/out, read summary.json."""
+def run_cli_scene(
+    text: str, folder: Path, out_name: str = "out", env: dict | None = None
+) -> tuple[subprocess.CompletedProcess[str], dict]:
+    """Write a scene file, run ``fenics-rods run`` on it into folder/out_name (in the
+    environment ``env``, default this one's), read summary.json."""
     scene = folder / "scene.toml"
     scene.write_text(text)
-    out = folder / "out"
+    out = folder / out_name
     proc = subprocess.run(
         [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=600,
+        env=env,
         check=False,
     )
     assert proc.returncode == 0, proc.stderr

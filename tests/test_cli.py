@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from scenes import REPO, cli
+from scenes import REPO, cli, run_cli_scene
 
 from fenics_rods.references import extensible_elastica
 
@@ -189,29 +189,17 @@ def test_jit_is_counted_as_jit_with_an_empty_cache(tmp_path, kind):
     compilation is reported as jit, not as solve (or modes) time -- cold, jit exceeds the
     rest by far -- and the second, warm run's jit is a fraction of the cold one."""
     import os
-    import subprocess
-    import sys
 
-    scene = tmp_path / "scene.toml"
-    scene.write_text(
+    text = (
         "[rod]\nlength = 1.0\nelements = 8\n[rod.stiffness]\nEA = 1e3\nEI = 1.0\n"
         "[rod.inertia]\nrhoA = 1.0\n" + '[[bc]]\nend = "start"\ntype = "clamped"\n'
         "[output]\npng = false\nxdmf = false\n" + JIT_SCENES[kind]
     )
     env = os.environ | {"XDG_CACHE_HOME": str(tmp_path / "cache")}
-    times = []
-    for attempt in ("cold", "warm"):
-        out = tmp_path / attempt
-        proc = subprocess.run(
-            [sys.executable, "-m", "fenics_rods", "run", str(scene), "--out", str(out)],
-            capture_output=True,
-            text=True,
-            timeout=600,
-            env=env,
-            check=False,
-        )
-        assert proc.returncode == 0, proc.stderr
-        times.append(json.loads((out / "summary.json").read_text())["wall_time_s"])
+    times = [
+        run_cli_scene(text, tmp_path, attempt, env)[1]["wall_time_s"]
+        for attempt in ("cold", "warm")
+    ]
     cold, warm = times
     spent = {k: v for k, v in cold.items() if k not in ("jit", "total")}
     print(f"{kind}: cold {cold}, warm {warm}")
