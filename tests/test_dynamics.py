@@ -80,9 +80,13 @@ def test_first_frequency_from_the_tip_time_series():
     """Small amplitude: a least-squares fit of the tip signal gives omega_1 to 1e-4.
 
     Released from a tip-load deflection the tip moves in the first three bending modes
-    (mode 2 shifts zero crossings by ~0.3 %), so the signal is fitted with three sinusoids
-    whose frequencies start from Euler-Bernoulli's. The time step T1/200 puts the midpoint
-    rule's period error (omega dt)^2/12 at 2e-5 for mode 1 (measured 1.1e-4 at T1/200).
+    (mode 2 shifts zero crossings by ~0.3 %), so the signal is fitted with three sinusoids:
+    variable projection (the amplitudes by linear least squares for given frequencies) with
+    each frequency bounded to 5 % about Euler-Bernoulli's. A free nonlinear fit of all nine
+    parameters wandered (cost 1000x the minimum, omega_2 = -31, omega_3 = 101) and its omega_1
+    then depended on round-off: 4.5e-5 off with one JIT's flags, 3e-3 with -march=native
+    -ffp-contract=fast (scripts/shakeout.sh). The time step T1/400 puts the midpoint rule's
+    period error (omega dt)^2/12 at 2e-5 for mode 1.
     """
     from scipy.optimize import least_squares
 
@@ -90,14 +94,17 @@ def test_first_frequency_from_the_tip_time_series():
     _, rows = history(released(32, [0.0, 1e-4, 0.0], 4 * n_per_period, T1 / n_per_period))
     t = np.array([r["t"] for r in rows])
     y = np.array([r["tip_y"] for r in rows]) * 1e4
+    guess = euler_bernoulli_clamped_free_beta(3) ** 2
 
-    def model(p: np.ndarray) -> np.ndarray:
-        w, c = p[:3], p[3:].reshape(3, 2)
-        return sum(c[k, 0] * np.cos(w[k] * t) + c[k, 1] * np.sin(w[k] * t) for k in range(3))
+    def misfit(w: np.ndarray) -> np.ndarray:
+        basis = np.column_stack([f(wk * t) for wk in w for f in (np.cos, np.sin)])
+        amplitudes, *_ = np.linalg.lstsq(basis, y, rcond=None)
+        return basis @ amplitudes - y
 
-    guess = np.concatenate([euler_bernoulli_clamped_free_beta(3) ** 2, np.zeros(6)])
-    guess[3] = y[0]
-    fit = least_squares(lambda p: model(p) - y, guess, xtol=1e-14, ftol=1e-14)
+    fit = least_squares(
+        misfit, guess, bounds=(0.95 * guess, 1.05 * guess), xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
+    assert fit.success and np.all(np.abs(fit.x / guess - 1) < 0.02)  # an interior minimum
     omega = fit.x[0]
     print(f"omega_1 from the time series {omega:.8f}, Euler-Bernoulli {OMEGA1:.8f}")
     assert abs(omega - OMEGA1) / OMEGA1 < 1e-4
