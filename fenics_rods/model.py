@@ -81,11 +81,19 @@ class FourFieldStatics:
         self.quadrature = quadrature
         self.energy_parts = four_field.energy_parts(self.line, section, domain, quadrature)
         self.energy = four_field.stored_energy(self.line, section, domain, quadrature)
-        v = ufl.TestFunction(self.space)
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         work = self._external_work(load_specs, v, quadrature.degree)
         self.external_work = work
-        self.residual = ufl.derivative(self.energy, self.u, v) - work
-        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.space))
+        internal, tangent = four_field.internal_forms(
+            self.line,
+            lambda e: ufl.derivative(e, self.u, v),
+            section,
+            domain,
+            quadrature,
+            lambda e: ufl.derivative(e, self.u, du),
+        )
+        self.residual = internal - work
+        self.jacobian = tangent - ufl.derivative(work, self.u, du)
 
     def _set_up(
         self,

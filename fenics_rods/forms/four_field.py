@@ -102,6 +102,67 @@ def stored_energy(
     return total
 
 
+def pointwise(density: Callable[[Expr], Expr], z: Expr) -> tuple[Expr, Expr, Expr]:
+    """A density W(z) of a few pointwise quantities z and its gradient and Hessian in them,
+    taken pointwise (``ufl.diff``): the residual int dW/dz . z[v] and the Jacobian
+    int z[v] . d2W/dz2 z[du] are the functional's exact derivatives when z is affine in the
+    unknowns, and the form compiler then differentiates a function of a few numbers instead
+    of the chain through the Hermite interpolation of every unknown (smaller kernels)."""
+    variable = ufl.variable(z)
+    energy = density(variable)
+    gradient = ufl.diff(energy, variable)
+    return energy, gradient, ufl.diff(gradient, variable)
+
+
+def internal_forms(
+    line: Centreline,
+    vary: Callable[[Expr], Expr],
+    section: materials.TransverselyIsotropic,
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+    increment: Callable[[Expr], Expr],
+) -> tuple[ufl.Form, ufl.Form]:
+    """The first and second variations of :func:`stored_energy`, by pointwise derivatives.
+
+    The bending density is a function of (r', r'') at the point, the axial one of r', the
+    torsion density (quadratic) of psi'; ``vary`` and ``increment`` take a UFL expression of
+    the unknowns to its derivative along the test and the trial function. Same functional as
+    :func:`stored_energy`, same quadrature rules (the reduced axial one included).
+    """
+    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    jac = line.jacobian
+    z = ufl.as_vector([line.r_s[i] for i in range(3)] + [line.r_ss[i] for i in range(3)])
+
+    def bending(zz: Expr) -> Expr:
+        r_s = ufl.as_vector([zz[i] for i in range(3)])
+        r_ss = ufl.as_vector([zz[3 + i] for i in range(3)])
+        return materials.bending_energy(kinematics.curvature_squared(r_s, r_ss), section.EI)
+
+    _, g_b, h_b = pointwise(bending, z)
+    z_v, z_du = vary(z), increment(z)
+    residual = ufl.dot(g_b, z_v) * jac * dx
+    jacobian = ufl.dot(z_v, h_b * z_du) * jac * dx
+    if line.psi_s is not None:
+        residual += section.GJ * line.psi_s * vary(line.psi_s) * jac * dx
+        jacobian += section.GJ * increment(line.psi_s) * vary(line.psi_s) * jac * dx
+
+    def axial(r_s: Expr) -> Expr:
+        return materials.axial_energy(kinematics.axial_strain(r_s), section.EA)
+
+    _, g_a, h_a = pointwise(axial, line.r_s)
+    a_v, a_du = vary(line.r_s), increment(line.r_s)
+    axial_residual = ufl.dot(g_a, a_v) * jac
+    axial_jacobian = ufl.dot(a_v, h_a * a_du) * jac
+    if quadrature.axial == "full":
+        return residual + axial_residual * dx, jacobian + axial_jacobian * dx
+    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
+    h = line.cell_length
+    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
+    residual += beta * axial_residual * dx + (1 - beta) * axial_residual * dx2
+    jacobian += beta * axial_jacobian * dx + (1 - beta) * axial_jacobian * dx2
+    return residual, jacobian
+
+
 def discrete_gradient(
     start: Centreline,
     end: Centreline,
