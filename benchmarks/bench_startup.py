@@ -45,7 +45,7 @@ value = [0.0, 2.0, 0.0]
 png = {png}
 """
 
-IMPORTS = ("fenics_rods", "fenics_rods.scene", "fenics_rods.runner", "pyvista", "dolfinx")
+IMPORTS = ("fenics_rods", "fenics_rods.scene", "fenics_rods.runner", "pyvista")
 
 
 def wall(cmd: list[str], env: dict, repeat: int, cwd: Path) -> float:
