@@ -20,12 +20,11 @@ import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 from fenics_rods.references import extensible_elastica
 from fenics_rods.runner import run
 from fenics_rods.scene import parse_scene
+from fenics_rods.scene.examples import cantilever
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import update_readme  # noqa: E402
-from scenes import cantilever  # noqa: E402
+from common import update_readme  # noqa: E402
 
 SIZES = [8, 16, 32, 64, 128, 256]
 

@@ -22,12 +22,11 @@ import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
 from fenics_rods.runner import run
 from fenics_rods.scene import parse_scene
+from fenics_rods.scene.examples import cantilever
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import machine, update_readme  # noqa: E402
-from scenes import cantilever  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 
 T1 = 2 * math.pi / euler_bernoulli_clamped_free_beta(1)[0] ** 2
 

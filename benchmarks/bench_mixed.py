@@ -25,13 +25,11 @@ from fenics_rods.references.closed_forms import helix_under_end_moment
 from fenics_rods.references.kirchhoff import bathe_bolourchi_bend
 from fenics_rods.runner import run
 from fenics_rods.scene import parse_scene
+from fenics_rods.scene.examples import bathe_bolourchi, cantilever
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import machine, update_readme  # noqa: E402
-from scenes import cantilever  # noqa: E402
-from test_shapes import bathe_bolourchi  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 
 
 def timed(data: dict) -> dict:

@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import machine, update_readme  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 
 SCENE = """[rod]
 length = 1.0

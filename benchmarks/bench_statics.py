@@ -12,8 +12,6 @@ import argparse
 import datetime
 import json
 import math
-import os
-import platform
 import sys
 import tempfile
 import time
@@ -26,11 +24,11 @@ import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 from fenics_rods.references import extensible_elastica
 from fenics_rods.runner import build_model
 from fenics_rods.scene import parse_scene
+from fenics_rods.scene.examples import cantilever
 from fenics_rods.solvers.statics import StaticSolver
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from scenes import cantilever  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import ROOT, machine, update_readme  # noqa: E402
 
 TIP_LOAD = [{"type": "force", "end": "end", "value": [0.0, 5.0, 0.0]}]
 CASES = {
@@ -101,18 +99,6 @@ def jit_times() -> dict:
     return {"cold_s": cold, "warm_s": warm}
 
 
-def machine() -> str:
-    cpu = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
-
-
 def table(rows: list[dict], jit: dict, stamp: str) -> str:
     lines = [
         f"Measured {stamp} on {machine()} (serial, PETSc LU with RCM ordering, "
@@ -132,17 +118,6 @@ def table(rows: list[dict], jit: dict, stamp: str) -> str:
         f"warm cache {jit['warm_s'] * 1e3:.0f} ms.",
     ]
     return "\n".join(lines)
-
-
-def update_readme(text: str, marker: str) -> None:
-    readme = ROOT / "README.md"
-    content = readme.read_text()
-    start, end = f"<!-- bench:{marker}:start -->", f"<!-- bench:{marker}:end -->"
-    if start not in content:
-        return
-    head, rest = content.split(start, 1)
-    _, tail = rest.split(end, 1)
-    readme.write_text(f"{head}{start}\n{text}\n{end}{tail}")
 
 
 def main() -> None:

@@ -27,7 +27,7 @@ from fenics_rods.study import run_study
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import machine, update_readme  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 
 ELEMENTS = "elements=8,16,32,64,128,256"
 REPEAT = 5  # best of 5 solves per point: single solves of a few ms are timer noise

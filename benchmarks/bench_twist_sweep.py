@@ -30,7 +30,7 @@ from fenics_rods.scene import parse_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_statics import machine, update_readme  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 
 RODS = {
     "e_x, twist": ((1.0, 0.0, 0.0), 1.0, "twist"),

@@ -38,10 +38,9 @@ import fenics_rods  # noqa: E402, F401  (loads MPI before dolfinx)
 
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))
-sys.path.insert(0, str(BENCH.parent / "tests"))
 import suite_child  # noqa: E402
 import suite_measure  # noqa: E402
-from bench_statics import machine, update_readme  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 from suite_floor import apply_peak, measure_peak  # noqa: E402
 from suite_report import markdown  # noqa: E402
 

@@ -38,7 +38,8 @@ JIT_SCENES = {
 def jit_scene(name: str) -> dict:
     """The scene dictionary of a representative JIT case."""
     from bench_statics import CASES
-    from scenes import cantilever
+
+    from fenics_rods.scene.examples import cantilever
 
     if name == "planar":
         return CASES["elastica"](16)
@@ -134,7 +135,6 @@ def _run_mpi(case: str, n: int, solver: str) -> dict | None:
 
 
 def main(argv: list[str]) -> None:
-    sys.path.insert(0, str(ROOT / "tests"))
     sys.path.insert(0, str(BENCH))
     if argv[0] == "jit":
         out = _run_jit(argv[1])

@@ -16,15 +16,15 @@ import fenics_rods  # noqa: F401  (loads MPI before dolfinx)
 from fenics_rods.references.beams import euler_bernoulli_clamped_free_beta
 from fenics_rods.runner import build_model, run
 from fenics_rods.scene import parse_scene
+from fenics_rods.scene.examples import cantilever
+from fenics_rods.solvers.events import EventClock
 from fenics_rods.solvers.statics import StaticSolver
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from bench_dynamics import T1, released  # noqa: E402
 from bench_dynamics import summary as dynamic_summary  # noqa: E402
 from bench_statics import CASES, measure  # noqa: E402
-from scenes import cantilever  # noqa: E402
 from suite_floor import gauss_points, jacobian_structure, newton_floor  # noqa: E402
 
 STATIC_CASES = ("elastica", "roll-up")
@@ -142,25 +142,19 @@ EVENTS = (
 )
 
 
-def _perf(events: dict) -> dict:
-    return {name: ev.getPerfInfo() for name, ev in events.items()}
-
-
 def _bare_assembly(problem, bcs, calls: int) -> tuple[float, float]:
     """Seconds of the fastest of ``calls`` calls of the assembly loops alone (residual vector,
     Jacobian matrix)."""
-    from dolfinx.fem.petsc import assemble_matrix, assemble_vector
-
     b, A = problem.b, problem.A
 
     def vector() -> None:
         with b.localForm() as local:
             local.set(0.0)
-        assemble_vector(b, problem.F)
+        problem.F.vector(b)
 
     def matrix() -> None:
         A.zeroEntries()
-        assemble_matrix(A, problem.J, bcs=bcs, diag=1.0)
+        problem.J.matrix(A, bcs, diag=1.0)
         A.assemble()
 
     out = []
@@ -174,19 +168,19 @@ def _bare_assembly(problem, bcs, calls: int) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def _profiled_solve(data: dict, events: dict) -> tuple:
+def _profiled_solve(data: dict, events: EventClock) -> tuple:
     """One static solve with the logged events' increments and the bare assembly times."""
     scene = parse_scene(data)
     model = build_model(scene)
     solver = StaticSolver(model, scene.petsc_options)
-    before = _perf(events)
+    before = events.counters()
     t0 = time.perf_counter()
     result = solver.solve(scene.analysis.load_steps, scene.analysis.max_step_cuts)
     wall = time.perf_counter() - t0
-    after = _perf(events)
+    after = events.counters()
     delta = {
         name: {key: after[name][key] - before[name][key] for key in ("count", "time", "flops")}
-        for name in events
+        for name in after
     }
     its = max(result.newton_iterations, 1)
     bare = _bare_assembly(solver.problem, model.bcs, max(3, min(its, 10)))
@@ -205,10 +199,7 @@ def profile(case: str, n: int, peak: dict, repeats: int = 3) -> dict:
     conditions, ghost updates, Python) shows. The fastest of ``repeats`` solves is kept (the
     machine is shared).
     """
-    from petsc4py import PETSc
-
-    PETSc.Log.begin()
-    events = {name: PETSc.Log.Event(name) for name in EVENTS}
+    events = EventClock({name: (name,) for name in EVENTS})
     data = CASES[case](n)
     runs = [_profiled_solve(data, events) for _ in range(repeats)]
     result, wall, delta, (vec_s, mat_s) = min(runs, key=lambda r: r[1])

@@ -170,9 +170,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         scene = load_scene(args.scene)
         if args.command == "check":
-            from fenics_rods.runner import model_report
+            from fenics_rods.models.description import describe_scene
 
-            say(json.dumps({"scene": scene.describe(), "model": model_report(scene)}, indent=2))
+            say(json.dumps({"scene": scene.describe(), "model": describe_scene(scene)}, indent=2))
             return EXIT_OK
         out = _out_dir(scene, args.out)
     except SceneError as err:

@@ -2,7 +2,7 @@
 
 DOLFINx 0.11's basix Hermite element maps its slope DOFs with the identity, so it is C1 in the
 arc length only on uniform, consistently oriented meshes, and ``interpolate`` into it corrupts
-the slope DOFs (../shared/FENICSX-NOTES.md). fenics_rods therefore stores the nodal values of
+the slope DOFs (docs/NOTES.md). fenics_rods therefore stores the nodal values of
 the centreline in a blocked P1 Lagrange space and writes the cubic Hermite interpolant per cell
 in UFL, with the slope DOFs in physical units (d r / d S, S the reference arc length). The
 result is C1 in S on graded meshes with cells of either orientation, and interpolating the
@@ -52,45 +52,7 @@ import numpy as np
 import ufl
 from dolfinx import fem, mesh
 
-
-@dataclass(frozen=True)
-class Layout:
-    """Where rho, q and psi sit in a vertex block of ``u``."""
-
-    dim: int
-    with_twist: bool
-    with_frame: bool = False
-
-    @property
-    def rho(self) -> slice:
-        return slice(0, self.dim)
-
-    @property
-    def q(self) -> slice:
-        return slice(self.dim, 2 * self.dim)
-
-    @property
-    def psi(self) -> int:
-        return 2 * self.dim
-
-    @property
-    def psi_s(self) -> int:
-        return 2 * self.dim + 1
-
-    @property
-    def a(self) -> slice:
-        return slice(2 * self.dim, 2 * self.dim + 3)
-
-    @property
-    def twist_rate(self) -> int:
-        return 2 * self.dim + 3
-
-    @property
-    def block_size(self) -> int:
-        if self.with_frame:
-            assert self.dim == 3 and not self.with_twist
-            return 10
-        return 2 * self.dim + (2 if self.with_twist else 0)
+from fenics_rods.layout import Layout
 
 
 def nodal_space(domain: mesh.Mesh, layout: Layout) -> fem.FunctionSpace:
@@ -223,7 +185,7 @@ def centreline(
     jac = ufl.Jacobian(domain)
     mesh_length = ufl.sqrt(sum(jac[i, 0] ** 2 for i in range(3)))
     psi = psi_s = None
-    if layout.with_twist:
+    if layout.with_psi:
         p0, p1 = u0[layout.psi], u1[layout.psi]
         t0_, t1_ = u0[layout.psi_s], u1[layout.psi_s]
         psi = h00 * p0 + h * h10 * t0_ + h01 * p1 + h * h11 * t1_

@@ -35,13 +35,3 @@ def curvature_squared(r_s: Expr, r_ss: Expr) -> Expr:
 def invariants(r_s: Expr, r_ss: Expr) -> tuple[Expr, Expr, Expr]:
     """(a, b, c) = (r'.r', r''.r'', r'.r''): quadratic in r, the arguments of the energy."""
     return ufl.dot(r_s, r_s), ufl.dot(r_ss, r_ss), ufl.dot(r_s, r_ss)
-
-
-def curvature_squared_of_invariants(a: Expr, b: Expr, c: Expr) -> Expr:
-    """|K|^2 = (a b - c^2)/a^2 (see :func:`curvature_squared`)."""
-    return (a * b - c**2) / a**2
-
-
-def axial_strain_of_invariants(a: Expr) -> Expr:
-    """epsilon = sqrt(a) - 1."""
-    return ufl.sqrt(a) - 1

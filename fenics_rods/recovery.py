@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fenics_rods.meshes.curves import double_reflection
+from fenics_rods.meshes.frames import double_reflection
 from fenics_rods.rotations import great_circle_rotation, rotation_matrix
 
 

@@ -10,6 +10,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fenics_rods.errors import FenicsRodsError, SceneError
+from fenics_rods.render_geometry import (
+    TWIST_RANGE_MIN,
+    arc_length,
+    as_polyline,
+    drop_repeated,
+    fit_camera,
+    tube_radius,
+)
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -20,18 +28,6 @@ logger = logging.getLogger(__name__)
 _VTK_WINDOW_ENV = "VTK_DEFAULT_OPENGL_WINDOW"
 _VTK_WINDOW_EGL = "vtkEGLRenderWindow"
 
-#: Default tube radius as a fraction of the rod length.
-_RADIUS_OF_LENGTH = 0.02
-#: The tube radius is clamped to these fractions of the bounding-box diagonal.
-_RADIUS_MIN_OF_DIAGONAL = 0.006
-_RADIUS_MAX_OF_DIAGONAL = 0.05
-#: Smallest half-range [rad] of the twist colour scale (keeps zero twist readable).
-_TWIST_RANGE_MIN = 1e-3
-#: Screen fractions (x from the left, y from the bottom) framing the rod; the scalar bar sits to
-#: the right of this box and the title above it.
-_FRAME_X = (0.04, 0.84)
-_FRAME_Y = (0.04, 0.96)
-_FRAME_Y_TITLED = (0.04, 0.88)
 #: VTK's embedded default (arial) font draws square brackets as parentheses; times does not.
 _FONT = "times"
 
@@ -62,77 +58,6 @@ def _import_pyvista() -> ModuleType:
     return pyvista
 
 
-def _as_polyline(key: str, value: Any) -> np.ndarray:
-    """Check and convert an (n, 3) array of finite points, n >= 2.
-
-    Args:
-        key: argument name used in error messages.
-        value: array-like to check.
-
-    Returns:
-        The points as a float64 array of shape (n, 3).
-
-    Raises:
-        SceneError: wrong shape, fewer than two points or non-finite values.
-    """
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise SceneError(key, f"expected an array of shape (n, 3), got shape {arr.shape}")
-    if arr.shape[0] < 2:
-        raise SceneError(key, f"need at least 2 points, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise SceneError(key, "contains NaN or infinite values")
-    return arr
-
-
-def _arc_length(points: np.ndarray) -> np.ndarray:
-    """Cumulative arc length along a polyline.
-
-    Args:
-        points: (n, 3) polyline vertices.
-
-    Returns:
-        (n,) arc length at each vertex, starting at 0.
-    """
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    return np.concatenate(([0.0], np.cumsum(seg)))
-
-
-def _drop_repeated(points: np.ndarray, tol: float, *extra: np.ndarray) -> list[np.ndarray]:
-    """Remove vertices that coincide with their predecessor (the tube filter dislikes them).
-
-    Args:
-        points: (n, 3) polyline vertices.
-        tol: distance below which two consecutive vertices count as the same.
-        *extra: per-vertex arrays of length n filtered alongside ``points``.
-
-    Returns:
-        ``[points, *extra]`` with the repeated vertices removed; the first vertex is kept.
-    """
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    keep = np.concatenate(([True], seg > tol))
-    return [points[keep], *(a[keep] for a in extra)]
-
-
-def _tube_radius(radius: float | None, length: float, diagonal: float) -> float:
-    """Choose a tube radius that is visible at the scale of the whole picture.
-
-    Args:
-        radius: requested radius, or None for the default.
-        length: rod length used for the default radius.
-        diagonal: bounding-box diagonal of everything drawn.
-
-    Returns:
-        ``radius`` (or ``0.02 * length``) clamped to [0.006, 0.05] times ``diagonal``.
-    """
-    wanted = _RADIUS_OF_LENGTH * length if radius is None else float(radius)
-    lo, hi = _RADIUS_MIN_OF_DIAGONAL * diagonal, _RADIUS_MAX_OF_DIAGONAL * diagonal
-    chosen = float(np.clip(wanted, lo, hi))
-    if radius is not None and chosen != wanted:
-        logger.debug("tube radius %g clamped to %g for visibility", wanted, chosen)
-    return chosen
-
-
 def _polyline(pv: ModuleType, points: np.ndarray) -> Any:
     """One polyline cell through all points (separate segments would each get end caps).
 
@@ -145,48 +70,6 @@ def _polyline(pv: ModuleType, points: np.ndarray) -> Any:
     """
     n = points.shape[0]
     return pv.PolyData(points, lines=np.concatenate(([n], np.arange(n))))
-
-
-def _fit_camera(camera: Any, points: np.ndarray, pad: float, aspect: float, titled: bool) -> None:
-    """Switch to parallel projection and frame ``points`` tightly in the free part of the view.
-
-    The viewing direction and view-up vector of ``camera`` are kept; the focal point, position
-    and parallel scale are chosen so the points (grown by ``pad``) fill the frame box.
-
-    Args:
-        camera: the pyvista camera, already looking in the wanted direction.
-        points: (n, 3) points that must be visible.
-        pad: margin added around the points in world units (tube and marker radius).
-        aspect: window width divided by height.
-        titled: leave room for a title at the top.
-    """
-    position = np.asarray(camera.position, dtype=float)
-    focal = np.asarray(camera.focal_point, dtype=float)
-    forward = focal - position
-    distance = float(np.linalg.norm(forward))
-    forward /= distance
-    up = np.asarray(camera.up, dtype=float)
-    up -= forward * (up @ forward)
-    up /= np.linalg.norm(up)
-    right = np.cross(forward, up)
-
-    x, y = points @ right, points @ up
-    x_lo, x_hi = x.min() - pad, x.max() + pad
-    y_lo, y_hi = y.min() - pad, y.max() + pad
-    fx, fy = _FRAME_X, _FRAME_Y_TITLED if titled else _FRAME_Y
-    # Half the view height in world units so that both extents fit in the frame box.
-    half_h = max((y_hi - y_lo) / (fy[1] - fy[0]), (x_hi - x_lo) / ((fx[1] - fx[0]) * aspect)) / 2
-    half_w = half_h * aspect
-    # Screen centre in world units: frame box centre maps to the centre of the points.
-    cx = (x_lo + x_hi) / 2 - (sum(fx) - 1.0) * half_w
-    cy = (y_lo + y_hi) / 2 - (sum(fy) - 1.0) * half_h
-    depth = float(np.mean(points @ forward))
-    new_focal = cx * right + cy * up + depth * forward
-    camera.parallel_projection = True
-    camera.focal_point = tuple(new_focal)
-    camera.position = tuple(new_focal - distance * forward)
-    camera.up = tuple(up)
-    camera.parallel_scale = half_h
 
 
 def _support_glyphs(
@@ -223,17 +106,6 @@ def _support_glyphs(
         )
         glyphs.append((rail, "black"))
     return glyphs
-
-
-def planar_normal(points: np.ndarray, tol: float = 1e-9) -> np.ndarray | None:
-    """The unit normal of the plane the points lie in (to ``tol`` of their extent), or None
-    when they do not lie in one plane (or on one line)."""
-    pts = np.asarray(points, dtype=float)
-    centred = pts - pts.mean(axis=0)
-    _, sing, vt = np.linalg.svd(centred, full_matrices=False)
-    if sing.size < 3 or sing[0] == 0 or sing[1] <= tol * sing[0] or sing[2] > tol * sing[0]:
-        return None
-    return vt[2]
 
 
 def render_rod(
@@ -294,8 +166,8 @@ def render_rod(
         SceneError: an argument has the wrong shape or value (also a ``ValueError``).
         RenderDependencyError: pyvista is not installed (also an ``ImportError``).
     """
-    pts = _as_polyline("points", points)
-    ref = None if reference is None else _as_polyline("reference", reference)
+    pts = as_polyline("points", points)
+    ref = None if reference is None else as_polyline("reference", reference)
     psi = None
     if twist is not None:
         psi = np.asarray(twist, dtype=float)
@@ -313,27 +185,27 @@ def render_rod(
     if out.suffix.lower() != ".png":
         raise SceneError("path", f"must end in .png, got {str(path)!r}")
 
-    s = _arc_length(pts)
+    s = arc_length(pts)
     length = float(s[-1])
     everything = pts if ref is None else np.vstack((pts, ref))
     diagonal = float(np.linalg.norm(everything.max(axis=0) - everything.min(axis=0)))
     if length <= 0.0 or diagonal <= 0.0:
         raise SceneError("points", "the centreline has zero length")
-    ref_length = length if ref is None else float(_arc_length(ref)[-1])
-    tube_r = _tube_radius(radius, ref_length if ref_length > 0.0 else length, diagonal)
+    ref_length = length if ref is None else float(arc_length(ref)[-1])
+    tube_r = tube_radius(radius, ref_length if ref_length > 0.0 else length, diagonal)
 
     pv = _import_pyvista()
     out.parent.mkdir(parents=True, exist_ok=True)
 
     tol = 1e-9 * diagonal
     if psi is None:
-        pts_c, s_c = _drop_repeated(pts, tol, s)
+        pts_c, s_c = drop_repeated(pts, tol, s)
         scalars, scalar_name, cmap, clim = s_c, "arc length s", "viridis", (0.0, length)
         marker_colour = "red"
     else:
-        pts_c, psi_c = _drop_repeated(pts, tol, psi)
+        pts_c, psi_c = drop_repeated(pts, tol, psi)
         # Symmetric about zero so that blue/red tell the sign of the twist.
-        bound = max(float(np.max(np.abs(psi_c))), _TWIST_RANGE_MIN)
+        bound = max(float(np.max(np.abs(psi_c))), TWIST_RANGE_MIN)
         scalars, scalar_name, cmap, clim = psi_c, "twist [rad]", "coolwarm", (-bound, bound)
         marker_colour = "black"
 
@@ -345,7 +217,7 @@ def render_rod(
         e1 = np.asarray(axis, dtype=float)
         if e1.shape != pts.shape:
             raise SceneError("axis", f"expected shape {pts.shape}, got shape {e1.shape}")
-        kept = _drop_repeated(pts, tol, e1)
+        kept = drop_repeated(pts, tol, e1)
         side = kept[0] + 1.0 * tube_r * kept[1]
         stripe = _polyline(pv, side).tube(radius=0.25 * tube_r, n_sides=12)
 
@@ -373,7 +245,7 @@ def render_rod(
         if stripe is not None:
             plotter.add_mesh(stripe, color="black", smooth_shading=True)
         if ref is not None:
-            ref_c = _drop_repeated(ref, tol)[0]
+            ref_c = drop_repeated(ref, tol)[0]
             ref_tube = _polyline(pv, ref_c).tube(radius=0.35 * tube_r, n_sides=16)
             plotter.add_mesh(ref_tube, color="grey", opacity=0.35, smooth_shading=True)
         supported = supports or []
@@ -407,7 +279,7 @@ def render_rod(
             np.asarray(p) - 7.0 * tube_r * np.asarray(t) / np.linalg.norm(t)
             for _, p, t in supported
         ]
-        _fit_camera(plotter.camera, np.vstack(shown), 5.0 * tube_r, width / height, bool(title))
+        fit_camera(plotter.camera, np.vstack(shown), 5.0 * tube_r, width / height, bool(title))
         plotter.reset_camera_clipping_range()
         plotter.screenshot(str(out))
     finally:

@@ -33,14 +33,12 @@ from fenics_rods import elements, io
 from fenics_rods.meshes.interval import END, START
 from fenics_rods.recovery import recovered_axis
 
-_DISTRIBUTED = ("distributed_force", "gravity")
-
 
 class Resultants:
     """Vertex fields n, m (and e1, e2, mu, eta where defined) of a static model.
 
     Args:
-        model: a solved (or being solved) static model: FourFieldStatics or MixedStatics.
+        model: a solved (or being solved) static model (fenics_rods.models).
 
     ``functions`` holds the P1 fields written to XDMF; :meth:`update` recomputes them at the
     current state and load factor.
@@ -51,20 +49,15 @@ class Resultants:
         domain = model.rod.mesh
         vec, scal = elements.vector_space(domain), elements.scalar_space(domain)
         opts = {"jit_options": model.jit_options}
-        self._residual = fem.form(model.residual, **opts)
+        self._residual = [fem.form(f, **opts) for f in model.residual_forms if not f.empty()]
         self._exprs: dict[str, fem.Expression] = {}
         self.functions: dict[str, fem.Function] = {"contact_force": fem.Function(vec)}
         pts = vec.element.interpolation_points
-        fields = {"moment": model.contact_moment()}
-        if model.principle == "mixed":
-            fields |= model.multipliers()
-        elif model.with_twist:  # the decoupled path: mu = GJ psi' (eq-mix-el-cons)
-            fields["mu"] = model.section.GJ * model.line.psi_s
-        for name, expr in fields.items():
+        for name, expr in model.resultant_fields().items():
             space = vec if expr.ufl_shape == (3,) else scal
             self.functions[name] = fem.Function(space)
             self._exprs[name] = fem.Expression(expr, pts, **opts)
-        self._recover_frame = model.principle != "mixed" and model.with_twist
+        self._recover_frame = model.recovers_frame
         if self._recover_frame:
             for name in ("e1", "e2", "eta"):
                 self.functions[name] = fem.Function(vec)
@@ -87,7 +80,10 @@ class Resultants:
     def _start_force(self) -> np.ndarray:
         """R0 + F(0): the reaction (residual at the start's position unknowns) and point loads."""
         model = self.model
-        vector = fem.assemble_vector(self._residual)
+        space = model.space
+        vector = la.vector(space.dofmap.index_map, space.dofmap.index_map_bs)
+        for form in self._residual:
+            fem.assemble_vector(vector.array, form)
         vector.scatter_reverse(la.InsertMode.add)
         bs = model.layout.block_size
         local = np.zeros(3)

@@ -165,7 +165,7 @@ def end_support(
         for i in range(layout.q.start + 1, layout.q.stop):
             dofs = fem.locate_dofs_topological(space.sub(i), 0, vertices)
             bcs.append(fem.dirichletbc(default_scalar_type(0.0), dofs, space.sub(i)))
-        if layout.with_twist:
+        if layout.with_psi:
             twist = fem.Constant(domain, default_scalar_type(0.0))
             dofs = fem.locate_dofs_topological(space.sub(layout.psi), 0, vertices)
             bcs.append(fem.dirichletbc(twist, dofs, space.sub(layout.psi)))

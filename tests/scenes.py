@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import subprocess
@@ -13,32 +12,7 @@ import numpy as np
 
 from fenics_rods.runner import RunResult, run
 from fenics_rods.scene import parse_scene
-
-
-def cantilever(
-    elements: int = 64,
-    EA: float = 1e4,
-    EI: float = 1.0,
-    GJ: float | None = None,
-    loads: list[dict] | None = None,
-    direction: tuple[float, float, float] = (1.0, 0.0, 0.0),
-    **extra: dict,
-) -> dict:
-    """A rod of length 1 clamped at s = 0 (its end free unless ``extra`` says otherwise)."""
-    stiffness = {"EA": EA, "EI": EI} | ({"GJ": GJ} if GJ is not None else {})
-    data = {
-        "rod": {"length": 1.0, "elements": elements, "direction": list(direction)}
-        | {"stiffness": stiffness},
-        "bc": [{"end": "start", "type": "clamped"}],
-        "load": loads or [],
-    }
-    for key, value in extra.items():
-        if isinstance(value, dict) and isinstance(data.get(key), dict):
-            data[key] = data[key] | copy.deepcopy(value)
-        else:
-            data[key] = copy.deepcopy(value)
-    return data
-
+from fenics_rods.scene.examples import cantilever
 
 REPO = Path(__file__).resolve().parent.parent
 

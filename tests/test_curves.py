@@ -8,11 +8,12 @@ import pytest
 from fenics_rods.meshes.curves import (
     Arc,
     Helix,
-    PolylineCurve,
     Ring,
     StraightCentreline,
     graded_parameters,
 )
+from fenics_rods.meshes.files import read_curve
+from fenics_rods.meshes.spline import SplineCurve
 
 
 def axial(w: np.ndarray) -> np.ndarray:
@@ -55,10 +56,10 @@ CURVES = {
     "ring": lambda: Ring(2.0, centre=(0, 1, 0), normal=(1, 1, 0)),
     "helix-right": lambda: Helix(1.2, 0.8, 2.5, axis=(0, 1, 1), origin=(1, 0, 0)),
     "helix-left": lambda: Helix(0.7, 2.0, 1.5, handedness="left", start=(1, 1, 0)),
-    "polyline-helix": lambda: PolylineCurve.from_points(
+    "spline-helix": lambda: SplineCurve.from_points(
         helix_points(Helix(1.0, 0.6, 2.0), 24, jitter=0.3)
     ),
-    "polyline-wiggly": lambda: PolylineCurve.from_points(wiggly_points(), normal=(0, 0, 1)),
+    "spline-wiggly": lambda: SplineCurve.from_points(wiggly_points(), normal=(0, 0, 1)),
 }
 
 
@@ -70,7 +71,7 @@ def curve(request):
 def sample(curve, n: int = 97) -> np.ndarray:
     """Interior arc lengths (away from the ends by more than the FD steps), incl. knots."""
     s = np.linspace(0.0, curve.length, n)[1:-1]
-    if isinstance(curve, PolylineCurve):
+    if isinstance(curve, SplineCurve):
         s = np.concatenate([s, curve.knot_arc_lengths[1:-1]])
     return s
 
@@ -98,7 +99,7 @@ def test_curvature_is_axial_of_frame_derivative(curve):
     s = sample(curve)
     f = curve.frame(s)
     df = central(curve.frame, s, 1e-6)
-    if isinstance(curve, PolylineCurve):
+    if isinstance(curve, SplineCurve):
         # At the knots F is C1 only (t'' jumps): one-sided differences from the right.
         knots = np.isin(s, curve.knot_arc_lengths)
         h, sk = 1e-5, s[knots]
@@ -260,9 +261,9 @@ def test_helix_rejects_bad_input():
 # -- spline through points -----------------------------------------------------------------------
 
 
-def test_polyline_recovers_helix():
+def test_spline_recovers_helix():
     helix = Helix(1.0, 0.5, 3.0, axis=(0, 0, 1))
-    curve = PolylineCurve.from_points(helix_points(helix, 100))
+    curve = SplineCurve.from_points(helix_points(helix, 100))
     assert curve.length == pytest.approx(helix.length, rel=1e-6)
     s = np.linspace(0.0, curve.length, 1001)
     np.testing.assert_allclose(curve.position(s), helix.position(s), atol=1e-6)
@@ -273,9 +274,9 @@ def test_polyline_recovers_helix():
     np.testing.assert_allclose(np.hypot(k[:, 0], k[:, 1]), helix.kappa, rtol=5e-3)
 
 
-def test_polyline_interpolates_its_points_at_their_arc_lengths():
+def test_spline_interpolates_its_points_at_their_arc_lengths():
     points = wiggly_points()
-    curve = PolylineCurve.from_points(points)
+    curve = SplineCurve.from_points(points)
     np.testing.assert_allclose(curve.position(curve.knot_arc_lengths), points, atol=1e-12)
     assert curve.knot_arc_lengths[-1] == curve.length
     # S is the true arc length: the chord polygons of fine samplings (Richardson-extrapolated,
@@ -288,9 +289,9 @@ def test_polyline_interpolates_its_points_at_their_arc_lengths():
         assert (4 * polygon[1] - polygon[0]) / 3 == pytest.approx(b - a, rel=1e-11)
 
 
-def test_polyline_resample_equal_arc_length():
+def test_spline_resample_equal_arc_length():
     helix = Helix(0.8, 0.4, 2.0)
-    curve = PolylineCurve.from_points(helix_points(helix, 160, jitter=0.4))
+    curve = SplineCurve.from_points(helix_points(helix, 160, jitter=0.4))
     s = curve.resample(40)
     np.testing.assert_array_equal(s, np.linspace(0.0, curve.length, 41))
     chords = np.linalg.norm(np.diff(curve.position(s), axis=0), axis=1)
@@ -301,9 +302,9 @@ def test_polyline_resample_equal_arc_length():
     assert uneven.max() / uneven.min() - 1 > 1e-5
 
 
-def test_polyline_frame_start_and_straight_line():
+def test_spline_frame_start_and_straight_line():
     points = np.outer(np.linspace(0, 1, 5) ** 2, [0.0, 3.0, 4.0])  # a straight line
-    curve = PolylineCurve.from_points(points, normal=(1.0, 1.0, 0.0))
+    curve = SplineCurve.from_points(points, normal=(1.0, 1.0, 0.0))
     assert curve.length == pytest.approx(5.0, rel=1e-14)
     s = np.linspace(0, 5.0, 11)
     f = curve.frame(s)
@@ -314,17 +315,17 @@ def test_polyline_frame_start_and_straight_line():
     np.testing.assert_allclose(curve.position(s), np.outer(s / 5, [0, 3, 4]), atol=1e-14)
 
 
-def test_polyline_from_file(tmp_path):
+def test_read_curve_of_a_points_file(tmp_path):
     points = wiggly_points()
     path = tmp_path / "points.txt"
     np.savetxt(path, points)
-    curve = PolylineCurve.from_file(str(path))
-    assert curve.length == pytest.approx(PolylineCurve.from_points(points).length, rel=1e-15)
+    curve = read_curve(str(path))
+    assert curve.length == pytest.approx(SplineCurve.from_points(points).length, rel=1e-15)
 
 
 @pytest.mark.parametrize(
     "points", [np.zeros((1, 3)), np.zeros((4, 2)), np.array([[0, 0, 0], [0, 0, 0], [1, 0, 0.0]])]
 )
-def test_polyline_rejects_bad_points(points):
+def test_spline_rejects_bad_points(points):
     with pytest.raises(ValueError):
-        PolylineCurve.from_points(points)
+        SplineCurve.from_points(points)

@@ -55,10 +55,13 @@ def test_reference_configuration_is_exact_and_stress_free():
     model = build_model(parse_scene(data), orientation="alternate")
     nodal = model.nodal_arrays()
     assert np.allclose(nodal["r"], nodal["S"][:, None] * direction, atol=1e-15)
-    energy = fem.assemble_scalar(fem.form(model.energy))
+    jit = model.jit_options  # the forms the solver compiles (JIT cache)
+    energy = fem.assemble_scalar(fem.form(model.energy, jit_options=jit))
     assert abs(model.rod.comm.allreduce(energy, op=MPI.SUM)) < 1e-20  # energy scale EI/L = 1
-    residual = fem.assemble_vector(fem.form(model.residual))
-    assert np.max(np.abs(residual.array)) < 1e-9  # round-off of EA = 1e4 forces
+    residual = sum(
+        fem.assemble_vector(fem.form(f, jit_options=jit)).array for f in model.residual_forms
+    )
+    assert np.max(np.abs(residual)) < 1e-9  # round-off of EA = 1e4 forces
     tip = model.end_state()
     assert np.allclose(tip["director"], direction, atol=1e-15)
     assert tip["stretch"] == pytest.approx(1.0, abs=1e-15)

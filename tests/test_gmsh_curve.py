@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 
 from fenics_rods.errors import SceneError
-from fenics_rods.meshes.curves import Arc, Helix, PolylineCurve
+from fenics_rods.meshes.curves import Arc, Helix
+from fenics_rods.meshes.files import read_curve
 from fenics_rods.meshes.gmsh_curve import read_gmsh_curve
 from fenics_rods.meshes.parametric import ParametricCurve
+from fenics_rods.meshes.spline import SplineCurve
 from fenics_rods.scene import parse_scene
 
 STIFFNESS = {"EA": 1e4, "EI1": 1.0, "EI2": 3.0, "GJ": 0.7, "orientation": [0.0, 1.0, 0.0]}
@@ -286,12 +288,12 @@ def test_gmsh_is_silent_and_leaves_an_open_session_alone(gmsh, tmp_path, capfd):
         gmsh.finalize()
 
 
-def test_from_file_dispatches_on_the_suffix(gmsh, tmp_path):
-    geo = PolylineCurve.from_file(quarter_circle_geo(tmp_path / "arc.GEO"))
+def test_read_curve_dispatches_on_the_suffix(gmsh, tmp_path):
+    geo = read_curve(quarter_circle_geo(tmp_path / "arc.GEO"))
     assert isinstance(geo, ParametricCurve) and geo.length == pytest.approx(math.pi / 2)
     points = tmp_path / "arc.txt"
     np.savetxt(points, Arc(1.0, math.pi / 2).position(np.linspace(0, math.pi / 2, 40)))
-    assert isinstance(PolylineCurve.from_file(str(points)), PolylineCurve)
+    assert isinstance(read_curve(str(points)), SplineCurve)
 
 
 BAD_GEO = {

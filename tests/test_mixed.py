@@ -479,7 +479,7 @@ def test_decoupled_path_recovers_the_section_frame() -> None:
     mixed principle's section frame: the same e1 at every vertex to O(h^4) (3D force and
     torque on a TI rod, 32 elements)."""
     from fenics_rods.io import gather_centreline
-    from fenics_rods.runner import recovered_axis
+    from fenics_rods.recovery import recovered_axis
 
     loads = CASES["3D force and torque"]["loads"]
 
@@ -492,7 +492,7 @@ def test_decoupled_path_recovers_the_section_frame() -> None:
     nodal = gather_centreline(four.model, MPI.COMM_WORLD)
     mixed_nodal = gather_centreline(mix.model, MPI.COMM_WORLD)
     if MPI.COMM_WORLD.rank == 0:
-        e1 = recovered_axis(four.model, nodal)
+        e1 = recovered_axis(four.model.rod.curve, nodal)
         gap = np.abs(e1 - mixed_nodal["e1"]).max()
         print(f"recovered e1 vs mixed e1: max gap {gap:.1e}")
         assert gap < 1e-5

@@ -151,7 +151,7 @@ def test_unreachable_modal_tolerance_does_not_converge():
     model = build_model(scene)
     mass = model.mass_form(section_inertia(scene, model.rod.mesh))
     with pytest.raises(ConvergenceError, match="SLEPc converged [0-5] of 6"):
-        solve_modes(model.jacobian, mass, model.bcs, model.space, 6, UNREACHABLE)
+        solve_modes(model.jacobian_forms, mass, model.bcs, model.space, 6, UNREACHABLE)
 
 
 def test_unconverged_modes_are_reported_not_raised(tmp_path):

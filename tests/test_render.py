@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from fenics_rods.errors import SceneError
-from fenics_rods.render import RenderDependencyError, _tube_radius, render_rod
+from fenics_rods.render import RenderDependencyError, render_rod
+from fenics_rods.render_geometry import tube_radius
 
 WHITE = np.array([255, 255, 255])
 
@@ -112,10 +113,10 @@ def test_render_accepts_repeated_points_and_str_path(tmp_path: Path) -> None:
 
 
 def test_tube_radius_is_clamped_for_visibility() -> None:
-    assert _tube_radius(None, 1.0, 1.0) == pytest.approx(0.02)
-    assert _tube_radius(1e-3, 1.0, 1.0) == pytest.approx(0.006)
-    assert _tube_radius(1.0, 1.0, 1.0) == pytest.approx(0.05)
-    assert _tube_radius(0.01, 1.0, 1.0) == pytest.approx(0.01)
+    assert tube_radius(None, 1.0, 1.0) == pytest.approx(0.02)
+    assert tube_radius(1e-3, 1.0, 1.0) == pytest.approx(0.006)
+    assert tube_radius(1.0, 1.0, 1.0) == pytest.approx(0.05)
+    assert tube_radius(0.01, 1.0, 1.0) == pytest.approx(0.01)
 
 
 @pytest.mark.parametrize(
@@ -170,7 +171,7 @@ def test_stripe_is_black_on_the_tube(tmp_path: Path) -> None:
 
 def test_planar_normal_of_plane_curves_only() -> None:
     """The view normal of a planar picture: a circle's axis; none for a line or a helix."""
-    from fenics_rods.render import planar_normal
+    from fenics_rods.render_geometry import planar_normal
 
     normal = planar_normal(_circle())
     assert normal is not None and abs(abs(normal[2]) - 1.0) < 1e-12

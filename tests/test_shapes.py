@@ -12,7 +12,7 @@ from fenics_rods.errors import SceneError
 from fenics_rods.references.kirchhoff import bathe_bolourchi_bend
 from fenics_rods.runner import run
 from fenics_rods.scene import parse_scene
-from fenics_rods.sections import rectangle_torsion_constant
+from fenics_rods.scene.examples import bathe_bolourchi
 
 STIFFNESS = {"EA": 1e4, "EI1": 1.0, "EI2": 3.0, "GJ": 0.7, "orientation": [0.0, 0.0, 1.0]}
 
@@ -44,23 +44,6 @@ def test_unloaded_shape_is_an_equilibrium(name: str) -> None:
     nodes = result.model.nodal_arrays()
     gap = np.abs(nodes["r"] - result.model.rod.curve.position(nodes["S"])).max()
     assert gap < 1e-14
-
-
-def bathe_bolourchi(elements: int, force: float) -> dict:
-    """Arc R = 100, 45 deg, unit square, E = 1e7, G = E/2 (Saint-Venant J), tip force P e3."""
-    j = rectangle_torsion_constant(1.0, 1.0)
-    return {
-        "rod": {
-            "shape": "arc",
-            "radius": 100.0,
-            "angle": 45.0,
-            "elements": elements,
-            "stiffness": {"EA": 1e7, "EI": 1e7 / 12, "GJ": 0.5e7 * j},
-        },
-        "bc": [{"end": "start", "type": "clamped"}],
-        "load": [{"type": "force", "end": "end", "value": [0.0, 0.0, force]}],
-        "analysis": {"load_steps": 6},
-    }
 
 
 def test_bathe_bolourchi_bend_converges_to_the_kirchhoff_reference() -> None:

@@ -34,8 +34,9 @@ sys.path[:0] = [str(HERE), str(ROOT / "benchmarks")]
 import fenics_runs  # noqa: E402
 import pyelastica_runs as pe  # noqa: E402
 import search  # noqa: E402
-from bench_statics import jit_times, machine, update_readme  # noqa: E402
+from bench_statics import jit_times  # noqa: E402
 from cases import CASES, TARGETS, Case, References  # noqa: E402
+from common import machine, update_readme  # noqa: E402
 from continuum import Rod  # noqa: E402
 
 MARGIN = 0.8  # aim the extrapolated resolution at this fraction of the target

@@ -9,27 +9,16 @@ from ``ufl.derivative`` of V, and the Jacobian from differentiating once more.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import ufl
 
 from fenics_rods import kinematics, materials
 from fenics_rods.elements import Centreline
 from fenics_rods.forms import discrete_gradient as dg
+from fenics_rods.forms.axial import REDUCED_AXIAL_DEGREE, Quadrature, axial_energy_form
+from fenics_rods.forms.pointwise import pointwise
 
 Expr = ufl.core.expr.Expr
-
-#: Quadrature degree of the reduced axial rule: 2 Gauss points per cell.
-REDUCED_AXIAL_DEGREE = 3
-
-
-@dataclass(frozen=True)
-class Quadrature:
-    """Integration rules: ``degree`` for everything but the reduced axial part."""
-
-    degree: int = 4
-    axial: str = "reduced"  # "reduced" | "full"
-    stabilisation: float = 0.1
 
 
 def energy_parts(
@@ -50,68 +39,20 @@ def energy_parts(
     return parts
 
 
-def axial_energy_form(
-    eps: Expr,
-    EA: Expr | float,
-    EI: Expr | float,
-    line: Centreline,
-    domain: ufl.AbstractDomain,
-    quadrature: Quadrature,
-) -> ufl.Form:
-    """int 1/2 EA eps^2 dS with the locking-free rule of :func:`stored_energy` (EI: the
-    smaller bending stiffness, which sets the retained fraction beta)."""
-    jac = line.jacobian
-    axial = materials.axial_energy(eps, EA)
-    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
-    if quadrature.axial == "full":
-        return axial * jac * dx
-    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
-    h = line.cell_length
-    beta = ufl.min_value(1.0, quadrature.stabilisation * EI / (EA * h**2))
-    return beta * axial * jac * dx + (1 - beta) * axial * jac * dx2
-
-
 def stored_energy(
     line: Centreline,
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
     quadrature: Quadrature,
 ) -> ufl.Form:
-    """int Ubar dS with Ubar = 1/2 EA eps^2 + 1/2 EI |K|^2 + 1/2 GJ tau^2 (eq-ti-energy).
-
-    Axial locking. A cubic Hermite centreline cannot keep |r'| = 1 along a curved cell, so at
-    large EA L^2/EI the axial energy of full integration locks the bending response. With
-    ``axial = "reduced"`` the axial energy is integrated with 2 Gauss points, which in the
-    linearised (straight) case equals replacing eps by its cell-wise linear L2 projection
-    Pi eps. Alone, that rule has a zero-energy mode: r' = const + c P2(xi) e_axial (P2 the
-    Legendre polynomial of degree 2, zero at both Gauss points), with r unchanged at the
-    vertices -- a clamp does not fix |r'|, so nothing else stops it. It is controlled by
-    keeping a fraction beta of the full integral,
-
-        1/2 EA [ (1 - beta) int_2pt eps^2 + beta int eps^2 ],   beta = min(1, c EI/(EA h^2)),
-
-    i.e. 1/2 EA (Pi eps)^2 + 1/2 beta EA (eps - Pi eps)^2: the spurious mode gets the
-    stiffness c EI/h^3 of a bending mode of the cell, and the locking part of the axial
-    strain (the high-order remainder eps - Pi eps) costs only beta EA, vanishing as h -> 0.
-    Thick cells (EA h^2 < c EI) are integrated fully.
+    """int Ubar dS with Ubar = 1/2 EA eps^2 + 1/2 EI |K|^2 + 1/2 GJ tau^2 (eq-ti-energy),
+    the axial part with the locking-free rule of :func:`fenics_rods.forms.axial.axial_energy_form`.
     """
     parts = list(energy_parts(line, section, domain, quadrature).values())
     total = parts[0]
     for part in parts[1:]:
         total = total + part
     return total
-
-
-def pointwise(density: Callable[[Expr], Expr], z: Expr) -> tuple[Expr, Expr, Expr]:
-    """A density W(z) of a few pointwise quantities z and its gradient and Hessian in them,
-    taken pointwise (``ufl.diff``): the residual int dW/dz . z[v] and the Jacobian
-    int z[v] . d2W/dz2 z[du] are the functional's exact derivatives when z is affine in the
-    unknowns, and the form compiler then differentiates a function of a few numbers instead
-    of the chain through the Hermite interpolation of every unknown (smaller kernels)."""
-    variable = ufl.variable(z)
-    energy = density(variable)
-    gradient = ufl.diff(energy, variable)
-    return energy, gradient, ufl.diff(gradient, variable)
 
 
 def internal_forms(

@@ -308,6 +308,44 @@ def gauge_energy(r_s_nodal: Expr, a_nodal: Expr) -> Expr:
     return 0.5 * ufl.dot(a_nodal, d) ** 2 + 0.125 * (ufl.dot(a_nodal, a_nodal) - 1) ** 2
 
 
+def _relative(strain: Strains, reference: Strains | None) -> tuple[Expr, Expr, Expr]:
+    if reference is None:
+        return strain.K1, strain.K2, strain.tau
+    return strain.K1 - reference.K1, strain.K2 - reference.K2, strain.tau - reference.tau
+
+
+def contact_moment(
+    strain: Strains, reference: Strains | None, section: Section, frame: Frame
+) -> Expr:
+    """m = EI1 (K1 - K1_0) e1 + EI2 (K2 - K2_0) e2 + mu d, mu = GJ (tau - tau_0) the twisting
+    moment (the multiplier of psi' = Omega.E3, eq-mix-el-cons)."""
+    k1, k2, tau = _relative(strain, reference)
+    return section.EI1 * k1 * frame.e1 + section.EI2 * k2 * frame.e2 + section.GJ * tau * frame.d
+
+
+def multipliers(
+    strain: Strains, reference: Strains | None, section: Section, r_s: Expr
+) -> dict[str, Expr]:
+    """mu and eta of eq-mixed-action, eliminated here (the director triad satisfies both
+    constraints by construction), recovered from the stationarity conditions:
+
+    mu = GJ (tau - tau_0) = m.d, the twisting moment (eq-mix-el-cons with no distributed
+    twisting load), and eta = mu (-K2, K1)/|r'| in the section basis, from
+    (Lambda eta) x d = mu d x d'/|r'| (eq-mix-el-proof9) with d' = -K1 e2 + K2 e1. The output
+    vector "eta" is (eta_1, eta_2, 0); Lambda eta x d is the multiplier part of the shear
+    force. Neither is the shear force itself (eq-mix-el-proof3). With a psi-conjugate
+    distributed torque t, eq-mix-el-cons gives mu' = (dU/dtau)' + t instead: the output is
+    then the elastic twisting moment GJ (tau - tau_0), not the paper's mu.
+    """
+    _, _, tau = _relative(strain, reference)
+    mu = section.GJ * tau
+    stretch = kinematics.stretch(r_s)
+    return {
+        "mu": mu,
+        "eta": ufl.as_vector([-mu * strain.K2 / stretch, mu * strain.K1 / stretch, 0]),
+    }
+
+
 def spin(frame: tuple[Expr, Expr, Expr], vary: Callable[[Expr], Expr]) -> Expr:
     """The virtual rotation delta theta of an orthonormal frame: 1/2 sum_i e_i x delta e_i.
 

@@ -1,6 +1,3 @@
-"""Centreline geometry (NumPy) and the DOLFINx interval meshes embedded in 3D."""
-
-from fenics_rods.meshes.curves import StraightCentreline, graded_parameters
-from fenics_rods.meshes.interval import RodMesh, create_rod_mesh
-
-__all__ = ["RodMesh", "StraightCentreline", "create_rod_mesh", "graded_parameters"]
+"""Centreline geometry (NumPy only: curves, frames, spline, files, parametric, gmsh_curve) and
+the DOLFINx interval mesh embedded in 3D (interval). This package module imports nothing, so
+that the scene layer can read curves without DOLFINx: import the modules themselves."""

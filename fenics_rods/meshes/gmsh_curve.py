@@ -29,7 +29,7 @@ from fenics_rods.meshes.parametric import ParametricCurve, Segment
 
 __all__ = ["GEOMETRY_SUFFIXES", "ParametricCurve", "read_gmsh_curve"]
 
-#: File suffixes read through gmsh (PolylineCurve.from_file reads anything else as points).
+#: File suffixes read through gmsh (fenics_rods.meshes.files.read_curve reads others as points).
 GEOMETRY_SUFFIXES = (".geo", ".brep", ".step", ".stp")
 
 _counter = itertools.count()

@@ -56,6 +56,11 @@ class RodMesh:
     def comm(self) -> MPI.Comm:
         return self.mesh.comm
 
+    @property
+    def cell_count(self) -> int:
+        """The global number of cells."""
+        return self.mesh.topology.index_map(self.mesh.topology.dim).size_global
+
     def end_vertices(self, tag: int) -> np.ndarray:
         """Local vertex indices carrying an end tag (empty on ranks without that end)."""
         return self.ends.find(tag)

@@ -2,7 +2,7 @@
 
 Given only point evaluations of smooth segments r_i(t), t in [0, 1] (CAD curves read by gmsh,
 or any NumPy function), :class:`ParametricCurve` builds x(S) with S the true arc length, and the
-Curve contract of :mod:`fenics_rods.meshes.curves` (position, tangent, frame, curvature).
+contract of :class:`fenics_rods.meshes.curves.Curve` (position, tangent, frame, curvature).
 
 Why Chebyshev series and not a spline through samples: a cubic spline through points h apart
 gives the curvature to O(h^2) only (1e-8 needs ~1e4 points per radian), while the Chebyshev
@@ -21,12 +21,12 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike
 
-from fenics_rods.meshes.curves import (
-    _arc_lengths,
-    _dot,
-    _perpendicular,
+from fenics_rods.meshes.frames import (
+    arc_lengths,
     carried_frame,
     frame_curvature,
+    perpendicular,
+    row_dot,
 )
 
 log = logging.getLogger(__name__)
@@ -127,7 +127,7 @@ class ParametricCurve:
     (the curvature jumps there); a larger turn across a piece, or between two pieces or
     segments, is a corner, which a C1 (Hermite) rod cannot take: ValueError.
 
-    Frame: rotation-minimising (Bishop), as for PolylineCurve: e1(0) = the part of ``normal``
+    Frame: rotation-minimising (Bishop), as for SplineCurve: e1(0) = the part of ``normal``
     orthogonal to t(0) (None: the coordinate axis least aligned with t(0)), transported by the
     ODE of parallel transport g' = -(g . t') t, solved on every piece by Chebyshev collocation
     at the same points (spectral, like x) and continued from piece to piece; then projected,
@@ -217,7 +217,7 @@ class ParametricCurve:
         self, s: ArrayLike, piece: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """Piece index k and local z in [-1, 1] of each S (``piece`` forces k: one-sided)."""
-        s = _arc_lengths(s)
+        s = arc_lengths(s)
         k = np.searchsorted(self._breaks, s, side="right") - 1 if piece is None else piece
         k = np.clip(k, 0, self.pieces - 1)
         return k, 2.0 * (s - self._breaks[k]) / self._ell[k] - 1.0
@@ -241,11 +241,7 @@ class ParametricCurve:
         d, dd = _clenshaw(self._c1[k], z), _clenshaw(self._c2[k], z)
         speed = np.linalg.norm(d, axis=1)[:, None]
         t = d / speed
-        return t, (dd - _dot(t, dd)[:, None] * t) / speed
-
-    def curvature_vector(self, s: np.ndarray) -> np.ndarray:
-        """t'(S), shape (n, 3); its length is the curvature of the centreline."""
-        return self._tangent_and_derivative(s)[1]
+        return t, (dd - row_dot(t, dd)[:, None] * t) / speed
 
     # -- frame -----------------------------------------------------------------------------
     def _transport(self, normal: ArrayLike | None) -> None:
@@ -269,7 +265,7 @@ class ParametricCurve:
             ]
         )
         g = np.empty((m, n, 3))
-        g_start = _perpendicular("normal", t[0, 0], normal)
+        g_start = perpendicular("normal", t[0, 0], normal)
         for k in range(m):
             # g . t is conserved by the transport: start normal to this piece's own tangent
             # (a tangent may turn, by less than angle_tolerance, between pieces)

@@ -27,23 +27,8 @@ Example frames: a rod along the global :math:`E_1` with the benchmark's (tangent
 :math:`E_1` and curving towards :math:`+E_2` in the :math:`E_1E_2` plane has that
 :math:`\Lambda_0` and :math:`K^0 = (0, 1/R, 0)` (:math:`e_3' = K^0_2\,e_1 - K^0_1\,e_2`).
 
-Bathe-Bolourchi 45-degree bend (:func:`bathe_bolourchi_bend`): Kirchhoff tip positions
-:math:`(x, y, z)` computed with the defaults (``rtol = atol = 1e-13``, 6 load steps); they
-agree to :math:`5\cdot10^{-13}` relative of the tip displacement with ``rtol = atol = 1e-12``
-and 12 load steps.
-
-===============================  =====  ===============================================
-:math:`J`                        P      tip position
-===============================  =====  ===============================================
-0.1405770149551 (Saint-Venant)   300    (58.5370505219, 22.1131186550, 40.4777814964)
-0.1405770149551                  450    (51.9711823071, 18.3698392172, 48.7019863757)
-0.1405770149551                  600    (46.8936177418, 15.5583342553, 53.6042836604)
-1/6 (Simo & Vu-Quoc)             300    (58.7802482959, 22.2452885387, 40.1893884200)
-1/6                              450    (52.2400388289, 18.5087491597, 48.5001065340)
-1/6                              600    (47.1521502176, 15.6853557767, 53.4717629500)
-===============================  =====  ===============================================
-
-Finite element tests should call the function rather than copy these numbers.
+Bathe-Bolourchi 45-degree bend: :func:`bathe_bolourchi_bend` (its values and their accuracy:
+docs/NOTES.md). Finite element tests call the function rather than copy numbers.
 """
 
 from __future__ import annotations

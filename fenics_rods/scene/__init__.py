@@ -11,19 +11,21 @@ from typing import Any
 
 from fenics_rods.errors import SceneError
 from fenics_rods.scene.checks import (
-    _check_inertia,
-    _check_mass,
-    _check_planar_effect,
-    _check_points,
-    _check_slide,
-    _check_supports,
-    _check_torsion,
-    _rigid_motion_allowed,
+    allows_rigid_motion,
+    check_inertia,
+    check_mass,
+    check_planar_effect,
+    check_points,
+    check_slide,
+    check_supports,
+    check_torsion,
     free_modal,
 )
+from fenics_rods.scene.derived import resolve_inertia, resolve_plane_normal
 from fenics_rods.scene.principle import choose_principle
-from fenics_rods.scene.reference import ReferenceSpec, check_reference, parse_reference
-from fenics_rods.scene.rod_table import _parse_rod
+from fenics_rods.scene.problem import Scene
+from fenics_rods.scene.reference import check_reference, parse_reference
+from fenics_rods.scene.rod_table import parse_rod
 from fenics_rods.scene.schema import (
     BC,
     Analysis,
@@ -32,26 +34,26 @@ from fenics_rods.scene.schema import (
     Initial,
     Load,
     Output,
+    ReferenceSpec,
     Rod,
-    Scene,
     Stiffness,
 )
 from fenics_rods.scene.tables import (
-    _TOP_KEYS,
-    _parse_analysis,
-    _parse_bcs,
-    _parse_discretisation,
-    _parse_effects,
-    _parse_initial,
-    _parse_loads,
-    _parse_output,
-    _parse_solver,
+    TOP_KEYS,
+    parse_analysis,
+    parse_bcs,
+    parse_discretisation,
+    parse_effects,
+    parse_initial,
+    parse_loads,
+    parse_output,
+    parse_solver,
 )
 from fenics_rods.scene.values import (
     SolverValue,
     Vec3,
-    _check_keys,
-    _show,
+    check_keys,
+    show,
 )
 
 __all__ = [
@@ -115,23 +117,23 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         SceneError: naming the first offending key, what is allowed and what was given.
     """
     if not isinstance(data, Mapping):
-        raise SceneError("", f"a scene must be a table of tables, got {_show(data)}")
-    _check_keys(data, "", _TOP_KEYS)
+        raise SceneError("", f"a scene must be a table of tables, got {show(data)}")
+    check_keys(data, "", TOP_KEYS)
     if "rod" not in data:
         raise SceneError(
             "rod",
             "required: a [rod] table with length, elements and either "
             "[rod.stiffness] or [rod.section] with [rod.material]",
         )
-    rod = _parse_rod(data["rod"])
-    bcs = _parse_bcs(data.get("bc", []))
-    loads = _parse_loads(data.get("load", []))
-    initial = _parse_initial(data.get("initial", {}))
-    effects = _parse_effects(data.get("effects", {}))
-    analysis = _parse_analysis(data.get("analysis", {}))
-    discretisation = _parse_discretisation(data.get("discretisation", {}))
-    solver_options = _parse_solver(data.get("solver", {}))
-    output = _parse_output(data.get("output", {}))
+    rod = parse_rod(data["rod"])
+    bcs = parse_bcs(data.get("bc", []))
+    loads = parse_loads(data.get("load", []))
+    initial = parse_initial(data.get("initial", {}))
+    effects = parse_effects(data.get("effects", {}))
+    analysis = parse_analysis(data.get("analysis", {}))
+    discretisation = parse_discretisation(data.get("discretisation", {}))
+    solver_options = parse_solver(data.get("solver", {}))
+    output = parse_output(data.get("output", {}))
     reference = parse_reference(data.get("reference"))
 
     for bc in bcs:
@@ -147,7 +149,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             "of forces at equilibrium); remove it or set it to false for a dynamic scene",
         )
     every_load = loads + initial.loads
-    _check_points(rod, bcs, every_load, output.resultants)
+    check_points(rod, bcs, every_load, output.resultants)
     if initial != Initial() and analysis.type != "dynamic":
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
     raw_analysis = data.get("analysis", {})
@@ -157,14 +159,14 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         if choose_principle(rod, bcs, every_load, effects, probe)[0] == "mixed":
             analysis = probe
     principle, principle_reason = choose_principle(rod, bcs, every_load, effects, analysis)
-    torsion = _check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
+    torsion = check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
     if not free_modal(rod, bcs, every_load, analysis, torsion):
-        _check_supports(bcs, torsion, rigid_motion_allowed=_rigid_motion_allowed(analysis, initial))
-    _check_mass(rod, every_load)
-    _check_slide(rod, bcs)
+        check_supports(bcs, torsion, rigid_motion_allowed=allows_rigid_motion(analysis, initial))
+    check_mass(rod, every_load)
+    check_slide(rod, bcs)
     if principle == "four-field":
-        _check_planar_effect(rod, bcs, every_load, effects)
-    _check_inertia(rod, effects, analysis, torsion)
+        check_planar_effect(rod, bcs, every_load, effects)
+    check_inertia(rod, effects, analysis, torsion)
 
     scene = Scene(
         rod=rod,
@@ -180,6 +182,9 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         principle=principle,
         principle_reason=principle_reason,
         reference=reference,
+        torsion_active=torsion,
+        plane_normal=resolve_plane_normal(rod, bcs, every_load, effects, analysis, principle),
+        inertia=resolve_inertia(rod, effects, analysis, principle, torsion),
     )
     if reference is not None:
         check_reference(reference, scene)

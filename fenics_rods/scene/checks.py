@@ -20,11 +20,11 @@ from fenics_rods.scene.schema import (
 )
 from fenics_rods.scene.values import (
     Vec3,
-    _cross,
-    _dot,
-    _norm,
-    _scaled,
-    _show,
+    cross,
+    dot,
+    norm,
+    scaled,
+    show,
 )
 
 PLANAR_MESSAGE = (
@@ -49,7 +49,7 @@ def _torsion_demand(loads: Sequence[Load], bcs: Sequence[BC]) -> str | None:
     return None
 
 
-def _check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects) -> bool:
+def check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects) -> bool:
     """Resolve effects.torsion against the loads and supports; return whether it is active."""
     demand = _torsion_demand(loads, bcs)
     if effects.torsion is False:
@@ -73,7 +73,7 @@ def _check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: 
     return active
 
 
-def _rigid_motion_allowed(analysis: Analysis, initial: Initial) -> bool:
+def allows_rigid_motion(analysis: Analysis, initial: Initial) -> bool:
     """Motion may swing or fly freely: the mass regularises the step's Newton matrix.
 
     Not with a static pre-solve, and not for the massless twist of "translational" or
@@ -96,7 +96,7 @@ def free_modal(
     )
 
 
-def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:
+def check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool = False) -> None:
     """Reject scenes with a rigid-body mode left free by the supports."""
     kinds = tuple(bc.type for bc in bcs)
     if rigid_motion_allowed and not torsion:
@@ -119,7 +119,7 @@ def _check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: boo
         )
 
 
-def _check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
+def check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
     """A sliding clamp: on a straight rod (its axis is the rod's direction), turned only about
     that axis, with the other end holding the rod's axial position (clamped or pinned)."""
     sliding = [k for k, bc in enumerate(bcs) if bc.slide]
@@ -140,15 +140,16 @@ def _check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
             "pinned, and not slide",
         )
     rotation = bcs[k].rotation
-    if rotation is not None and _norm(_cross(rotation, rod.direction)) > 1e-12 * _norm(rotation):
+    if rotation is not None and norm(cross(rotation, rod.direction)) > 1e-12 * norm(rotation):
         raise SceneError(
             f"bc[{k}].rotation",
-            f"a sliding clamp may turn only about its axis {_show(rod.direction)}: the "
-            f"rotation vector must be parallel to it, got {_show(rotation)}",
+            f"a sliding clamp may turn only about its axis {show(rod.direction)}: the "
+            f"rotation vector must be parallel to it, got {show(rotation)}",
         )
 
 
-def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:
+def check_mass(rod: Rod, loads: Sequence[Load]) -> None:
+    """Gravity needs a mass per length."""
     for k, load in enumerate(loads):
         if load.type == "gravity" and rod.rhoA is None:
             raise SceneError(
@@ -158,11 +159,11 @@ def _check_mass(rod: Rod, loads: Sequence[Load]) -> None:
             )
 
 
-def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | None:
+def scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | None:
     """The plane normal determined by the scene's moments, or else by its in-plane vectors."""
     for load in loads:
-        if load.type == "moment" and _norm(load.value) > 0:
-            n = _norm(load.value)
+        if load.type == "moment" and norm(load.value) > 0:
+            n = norm(load.value)
             return (load.value[0] / n, load.value[1] / n, load.value[2] / n)
     vectors = [ld.value for ld in loads if ld.type in VECTOR_LOADS and ld.type != "moment"]
     for bc in bcs:
@@ -172,19 +173,20 @@ def _scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | N
             vectors.append(bc.direction)
     normal = None
     for v in vectors:
-        c = _cross(rod.direction, v)
-        if _norm(c) > 1e-9 * max(_norm(v), 1e-300):
-            normal = tuple(x / _norm(c) for x in c)
+        c = cross(rod.direction, v)
+        if norm(c) > 1e-9 * max(norm(v), 1e-300):
+            normal = tuple(x / norm(c) for x in c)
             break
     if normal is None:
         return None
     for v in vectors:
-        if abs(_dot(v, normal)) > PLANAR_TOL * max(_norm(v), rod.length):
+        if abs(dot(v, normal)) > PLANAR_TOL * max(norm(v), rod.length):
             return None
     return normal
 
 
-def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
+def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
+    """Damping, mass and the rotary inertias a modal or dynamic analysis asks for."""
     if effects.damping is not None and analysis.type != "dynamic":
         raise SceneError("effects.damping", 'is used only with analysis.type = "dynamic"')
     if analysis.type == "static":
@@ -224,17 +226,18 @@ def _check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool
             )
 
 
-def _check_planar_effect(
+def check_planar_effect(
     rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects
 ) -> None:
-    has_moment = any(ld.type == "moment" and _norm(ld.value) > 0 for ld in loads)
+    """effects.planar against the dead moments and the plane the scene determines."""
+    has_moment = any(ld.type == "moment" and norm(ld.value) > 0 for ld in loads)
     if effects.planar is False and has_moment:
         raise SceneError(
             "effects.planar",
             "must not be false with a dead end moment: the four-field principle represents a "
             "dead moment only for a rod that stays in the plane normal to it",
         )
-    if effects.planar is True and _scene_plane(rod, bcs, loads) is None:
+    if effects.planar is True and scene_plane(rod, bcs, loads) is None:
         raise SceneError(
             "effects.planar",
             "is true, but the rod and its loads and targets determine no plane (all along the "
@@ -242,7 +245,7 @@ def _check_planar_effect(
         )
 
 
-def _planar_obstacle(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[str, str] | None:
+def planar_obstacle(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tuple[str, str] | None:
     """Why the scene's dead end moments are not the four-field kind, as (key, reason), or None.
 
     The four-field principle represents a dead moment only in a planar scene normal to it.
@@ -250,38 +253,38 @@ def _planar_obstacle(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> tupl
     moments = [
         (k, load.value)
         for k, load in enumerate(loads)
-        if load.type == "moment" and isinstance(load.value, tuple) and _norm(load.value) > 0.0
+        if load.type == "moment" and isinstance(load.value, tuple) and norm(load.value) > 0.0
     ]
     if not moments:
         return None
     k0, m0 = moments[0]
-    normal = _scaled(m0, 1.0 / _norm(m0))
+    normal = scaled(m0, 1.0 / norm(m0))
     key = f"load[{k0}].value"
-    what = f"the moment load[{k0}].value = {_show(m0)}"
-    if abs(_dot(rod.direction, normal)) > PLANAR_TOL:
-        return key, f"{what} is not normal to the rod direction {_show(rod.direction)}"
+    what = f"the moment load[{k0}].value = {show(m0)}"
+    if abs(dot(rod.direction, normal)) > PLANAR_TOL:
+        return key, f"{what} is not normal to the rod direction {show(rod.direction)}"
     for k, m in moments[1:]:
-        if _norm(_cross(m, normal)) > PLANAR_TOL * _norm(m):
-            return f"load[{k}].value", f"the moment {_show(m)} is not parallel to {what}"
+        if norm(cross(m, normal)) > PLANAR_TOL * norm(m):
+            return f"load[{k}].value", f"the moment {show(m)} is not parallel to {what}"
     for k, load in enumerate(loads):
         f = load.value
         if load.type in ("force", "distributed_force", "gravity") and isinstance(f, tuple):
-            if abs(_dot(f, normal)) > PLANAR_TOL * max(_norm(f), 1.0):
-                return key, f"load[{k}] ({load.type} {_show(f)}) has a component along {what}"
+            if abs(dot(f, normal)) > PLANAR_TOL * max(norm(f), 1.0):
+                return key, f"load[{k}] ({load.type} {show(f)}) has a component along {what}"
     for bc in bcs:
         if bc.position is not None:
             p = tuple(a - b for a, b in zip(bc.position, rod.origin, strict=True))
-            if abs(_dot(p, normal)) > PLANAR_TOL * max(_norm(p), rod.length):
+            if abs(dot(p, normal)) > PLANAR_TOL * max(norm(p), rod.length):
                 return key, (
-                    f"the {bc.end} bc position {_show(bc.position)} leaves the plane through "
+                    f"the {bc.end} bc position {show(bc.position)} leaves the plane through "
                     f"rod.origin normal to {what}"
                 )
-        if bc.direction is not None and abs(_dot(bc.direction, normal)) > PLANAR_TOL:
-            return key, f"the {bc.end} bc direction {_show(bc.direction)} is not normal to {what}"
+        if bc.direction is not None and abs(dot(bc.direction, normal)) > PLANAR_TOL:
+            return key, f"the {bc.end} bc direction {show(bc.direction)} is not normal to {what}"
     return None
 
 
-def _check_points(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], resultants: bool) -> None:
+def check_points(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], resultants: bool) -> None:
     """Point loads at = S sit on a vertex; a closed ring has one end, "start" (its seam)."""
     from fenics_rods.meshes.curves import graded_parameters
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from fenics_rods.errors import SceneError
-from fenics_rods.scene.checks import PLANAR_MESSAGE, _planar_obstacle
+from fenics_rods.scene.checks import PLANAR_MESSAGE, planar_obstacle
 from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
 
 
@@ -54,7 +54,7 @@ def _mixed_demand(
                 "a prescribed end rotation about the tangent couples twist and writhe (the "
                 "rod may buckle: Greenhill)"
             )
-    obstacle = _planar_obstacle(rod, bcs, loads)
+    obstacle = planar_obstacle(rod, bcs, loads)
     if obstacle is not None:
         key, reason = obstacle
         return key, reason + ": a dead moment out of the plane couples twist and writhe"

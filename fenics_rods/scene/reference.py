@@ -8,24 +8,21 @@ scene that is not, say, a cantilever under a transverse tip force cannot claim t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, NoReturn
+from typing import NoReturn
 
 from fenics_rods.errors import SceneError
+from fenics_rods.scene.problem import Scene
+from fenics_rods.scene.schema import ReferenceSpec
 from fenics_rods.scene.values import (
-    Vec3,
-    _check_keys,
-    _choice,
-    _dot,
-    _integer,
-    _norm,
-    _show,
-    _table,
-    _vector,
+    check_keys,
+    dot,
+    norm,
+    read_choice,
+    read_integer,
+    read_table,
+    read_vector,
+    show,
 )
-
-if TYPE_CHECKING:  # the schema holds a ReferenceSpec
-    from fenics_rods.scene.schema import Scene
 
 #: kind -> (its parameters besides ``kind``, what it is)
 KINDS: dict[str, tuple[tuple[str, ...], str]] = {
@@ -51,21 +48,6 @@ KINDS: dict[str, tuple[tuple[str, ...], str]] = {
 _NORMAL_TOL = 1e-12
 
 
-@dataclass(frozen=True, slots=True)
-class ReferenceSpec:
-    """A scene's [reference] table.
-
-    Attributes:
-        kind: one of :data:`KINDS`.
-        frequencies: modal kinds: how many bending frequencies are compared.
-        position: kind "tip": the reference tip position.
-    """
-
-    kind: str
-    frequencies: int = 4
-    position: Vec3 | None = None
-
-
 def parse_reference(value: object) -> ReferenceSpec | None:
     """The [reference] table (None if the scene has none), checked on its own.
 
@@ -74,24 +56,24 @@ def parse_reference(value: object) -> ReferenceSpec | None:
     """
     if value is None:
         return None
-    table = _table(value, "reference")
+    table = read_table(value, "reference")
     kinds = tuple(KINDS)
     if "kind" not in table:
         listed = ", ".join(f'"{k}"' for k in kinds)
         raise SceneError("reference.kind", f"required: one of {listed}")
-    kind = _choice(table["kind"], "reference.kind", kinds)
+    kind = read_choice(table["kind"], "reference.kind", kinds)
     params = KINDS[kind][0]
-    _check_keys(table, "reference", ("kind", *params), f'[reference] with kind = "{kind}"')
+    check_keys(table, "reference", ("kind", *params), f'[reference] with kind = "{kind}"')
     frequencies = 4
     if "frequencies" in table:
-        frequencies = _integer(
+        frequencies = read_integer(
             table["frequencies"], "reference.frequencies", "an integer >= 1", lambda n: n >= 1
         )
     position = None
     if "position" in params:
         if "position" not in table:
             raise SceneError("reference.position", "required: the tip position [x, y, z]")
-        position = _vector(table["position"], "reference.position")
+        position = read_vector(table["position"], "reference.position")
     return ReferenceSpec(kind=kind, frequencies=frequencies, position=position)
 
 
@@ -133,13 +115,13 @@ def check_reference(spec: ReferenceSpec, scene: Scene) -> None:
     value = load.value
     assert isinstance(value, tuple)  # force and moment values are vectors
     if kind in ("elastica", "rollup"):
-        along = abs(_dot(value, rod.direction))
-        if along > _NORMAL_TOL * max(_norm(value), 1e-300):
+        along = abs(dot(value, rod.direction))
+        if along > _NORMAL_TOL * max(norm(value), 1e-300):
             what = "force" if kind == "elastica" else "moment"
             _refuse(
                 kind,
-                f"has its {what} normal to rod.direction {_show(rod.direction)}; "
-                f"load[0].value = {_show(value)} has a part {along:.3g} along it"
+                f"has its {what} normal to rod.direction {show(rod.direction)}; "
+                f"load[0].value = {show(value)} has a part {along:.3g} along it"
                 + ('; use kind = "helix"' if kind == "rollup" else ""),
             )
 
@@ -168,4 +150,4 @@ def _refuse(kind: str, why: str) -> NoReturn:
     raise SceneError("reference.kind", f'"{kind}" ({KINDS[kind][1]}) {why}')
 
 
-__all__ = ["KINDS", "ReferenceSpec", "check_reference", "parse_reference"]
+__all__ = ["KINDS", "check_reference", "parse_reference"]

@@ -9,7 +9,6 @@ import numpy as np
 
 from fenics_rods import sections
 from fenics_rods.errors import SceneError
-from fenics_rods.meshes.curves import PolylineCurve
 from fenics_rods.scene.schema import (
     HANDEDNESS,
     ROD_SHAPES,
@@ -19,19 +18,19 @@ from fenics_rods.scene.schema import (
     Stiffness,
 )
 from fenics_rods.scene.values import (
-    _POSITIVE,
+    POSITIVE,
     Vec3,
-    _check_keys,
-    _choice,
-    _direction,
-    _integer,
-    _norm,
-    _pos,
-    _real,
-    _required,
-    _show,
-    _table,
-    _vector,
+    check_keys,
+    is_positive,
+    norm,
+    read_choice,
+    read_direction,
+    read_integer,
+    read_real,
+    read_table,
+    read_vector,
+    require,
+    show,
 )
 
 _ROD_KEYS = (
@@ -75,28 +74,30 @@ _MATERIAL_KEYS = ("E", "nu", "G", "density")
 _INERTIA_KEYS = ("rhoA", "i_perp", "i_par", "i1", "i2")
 
 
-def _parse_rod(value: object) -> Rod:
-    rod = _table(value, "rod")
-    _check_keys(rod, "rod", _ROD_KEYS)
+def parse_rod(value: object) -> Rod:
+    rod = read_table(value, "rod")
+    check_keys(rod, "rod", _ROD_KEYS)
     shape = _parse_shape(rod)
     if shape.kind == "straight":
-        length = _real(_required(rod, "length", "rod", _POSITIVE), "rod.length", _POSITIVE, _pos)
+        length = read_real(
+            require(rod, "length", "rod", POSITIVE), "rod.length", POSITIVE, is_positive
+        )
     elif shape.kind in ("arc", "ring"):
         length = shape.radius * shape.angle
     elif shape.kind == "curve":
         length = shape.length
     else:
         length = shape.turns * 2 * math.pi * math.hypot(shape.radius, shape.pitch / (2 * math.pi))
-    elements = _integer(
-        _required(rod, "elements", "rod", "an integer >= 1"),
+    elements = read_integer(
+        require(rod, "elements", "rod", "an integer >= 1"),
         "rod.elements",
         "an integer >= 1",
         lambda n: n >= 1,
     )
-    origin = _vector(rod.get("origin", (0.0, 0.0, 0.0)), "rod.origin")
-    direction = _direction(rod.get("direction", (1.0, 0.0, 0.0)), "rod.direction")
-    grading = _real(rod.get("grading", 1.0), "rod.grading", _POSITIVE, _pos)
-    pretwist = _real(rod.get("pretwist", 0.0), "rod.pretwist")
+    origin = read_vector(rod.get("origin", (0.0, 0.0, 0.0)), "rod.origin")
+    direction = read_direction(rod.get("direction", (1.0, 0.0, 0.0)), "rod.direction")
+    grading = read_real(rod.get("grading", 1.0), "rod.grading", POSITIVE, is_positive)
+    pretwist = read_real(rod.get("pretwist", 0.0), "rod.pretwist")
 
     has_stiffness = "stiffness" in rod
     has_section = "section" in rod
@@ -111,18 +112,18 @@ def _parse_rod(value: object) -> Rod:
             "required: give either rod.stiffness (EA, EI, GJ) or rod.section with rod.material",
         )
 
-    inertia = _table(rod.get("inertia", {}), "rod.inertia")
-    _check_keys(inertia, "rod.inertia", _INERTIA_KEYS)
+    inertia = read_table(rod.get("inertia", {}), "rod.inertia")
+    check_keys(inertia, "rod.inertia", _INERTIA_KEYS)
     rho_a: float | None = None
     if "rhoA" in inertia:
-        rho_a = _real(inertia["rhoA"], "rod.inertia.rhoA", _POSITIVE, _pos)
+        rho_a = read_real(inertia["rhoA"], "rod.inertia.rhoA", POSITIVE, is_positive)
     i_perp = (
-        _real(inertia["i_perp"], "rod.inertia.i_perp", _POSITIVE, _pos)
+        read_real(inertia["i_perp"], "rod.inertia.i_perp", POSITIVE, is_positive)
         if ("i_perp" in inertia)
         else None
     )
     i_par = (
-        _real(inertia["i_par"], "rod.inertia.i_par", _POSITIVE, _pos)
+        read_real(inertia["i_par"], "rod.inertia.i_par", POSITIVE, is_positive)
         if ("i_par" in inertia)
         else None
     )
@@ -135,8 +136,8 @@ def _parse_rod(value: object) -> Rod:
             "together",
         )
     if "i1" in inertia:
-        i1 = _real(inertia["i1"], "rod.inertia.i1", _POSITIVE, _pos)
-        i2 = _real(inertia["i2"], "rod.inertia.i2", _POSITIVE, _pos)
+        i1 = read_real(inertia["i1"], "rod.inertia.i1", POSITIVE, is_positive)
+        i2 = read_real(inertia["i2"], "rod.inertia.i2", POSITIVE, is_positive)
         if i_perp is None:
             i_perp = 0.5 * (i1 + i2)
 
@@ -194,7 +195,7 @@ def _parse_rod(value: object) -> Rod:
 
 def _parse_shape(rod: dict) -> Shape:
     """[rod] shape and its parameters; keys of other shapes are refused."""
-    kind = _choice(rod.get("shape", "straight"), "rod.shape", ROD_SHAPES)
+    kind = read_choice(rod.get("shape", "straight"), "rod.shape", ROD_SHAPES)
     for name in {k for keys in _SHAPE_KEYS.values() for k in keys}:
         if name in rod and name not in _SHAPE_KEYS[kind]:
             allowed = ", ".join(_SHAPE_KEYS[kind])
@@ -206,28 +207,28 @@ def _parse_shape(rod: dict) -> Shape:
         return Shape()
     if kind == "curve":
         return _parse_curve_file(rod)
-    radius = _real(_required(rod, "radius", "rod", _POSITIVE), "rod.radius", _POSITIVE, _pos)
+    radius = read_real(require(rod, "radius", "rod", POSITIVE), "rod.radius", POSITIVE, is_positive)
     if kind == "ring":  # the closed arc: from rod.origin along rod.direction, about normal
-        normal = _direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
+        normal = read_direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
         return Shape(kind=kind, radius=radius, angle=2 * math.pi, normal=normal)
     if kind == "arc":
-        degrees = _real(
-            _required(rod, "angle", "rod", "an angle in degrees in (0, 360]"),
+        degrees = read_real(
+            require(rod, "angle", "rod", "an angle in degrees in (0, 360]"),
             "rod.angle",
             "an angle in degrees in (0, 360]",
             lambda x: 0 < x <= 360,
         )
-        normal = _direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
+        normal = read_direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
         return Shape(kind=kind, radius=radius, angle=math.radians(degrees), normal=normal)
-    pitch = _real(
-        _required(rod, "pitch", "rod", "a number >= 0"),
+    pitch = read_real(
+        require(rod, "pitch", "rod", "a number >= 0"),
         "rod.pitch",
         "a number >= 0",
         lambda x: x >= 0,
     )
-    turns = _real(_required(rod, "turns", "rod", _POSITIVE), "rod.turns", _POSITIVE, _pos)
-    hand = _choice(rod.get("handedness", "right"), "rod.handedness", HANDEDNESS)
-    axis = _direction(rod.get("axis", (0.0, 0.0, 1.0)), "rod.axis")
+    turns = read_real(require(rod, "turns", "rod", POSITIVE), "rod.turns", POSITIVE, is_positive)
+    hand = read_choice(rod.get("handedness", "right"), "rod.handedness", HANDEDNESS)
+    axis = read_direction(rod.get("axis", (0.0, 0.0, 1.0)), "rod.axis")
     return Shape(kind=kind, radius=radius, pitch=pitch, turns=turns, handedness=hand, axis=axis)
 
 
@@ -235,24 +236,24 @@ def _parse_curve_file(rod: dict) -> Shape:
     """rod.file: a gmsh geometry file (.geo, .brep, .step, .stp) whose free curves form one open
     path with a continuous tangent (fenics_rods.meshes.gmsh_curve), or else a readable text
     file of at least 4 distinct 3D points (3 columns). The file is read here, so that a bad one
-    is reported before any mesh is built (and the length is known)."""
-    from fenics_rods.meshes.gmsh_curve import GEOMETRY_SUFFIXES  # no gmsh import
+    is reported before any mesh is built (and the length is known), by the reader the mesh is
+    built with."""
+    from fenics_rods.meshes.files import read_curve  # no gmsh import (only when a file is read)
+    from fenics_rods.meshes.gmsh_curve import GEOMETRY_SUFFIXES
 
     allowed = (
         "a gmsh geometry file (" + ", ".join(GEOMETRY_SUFFIXES) + ") of one open curve or "
         "curves joined end to end, or a text file of at least 4 distinct 3D points (3 columns)"
     )
-    name = _required(rod, "file", "rod", f"the path of {allowed}")
+    name = require(rod, "file", "rod", f"the path of {allowed}")
     if not isinstance(name, str):
-        raise SceneError("rod.file", f"must be a path (a string), got {_show(name)}")
+        raise SceneError("rod.file", f"must be a path (a string), got {show(name)}")
     try:
-        if name.lower().endswith(GEOMETRY_SUFFIXES):
-            curve = PolylineCurve.from_file(name)
-        else:
+        if not name.lower().endswith(GEOMETRY_SUFFIXES):  # points: a scene needs 4 of them
             points = np.loadtxt(name, ndmin=2)
             if points.shape[1] != 3 or points.shape[0] < 4:
                 raise ValueError(f"{points.shape[0]} rows of {points.shape[1]} columns")
-            curve = PolylineCurve.from_points(points)
+        curve = read_curve(name)
     except ImportError as err:
         raise SceneError("rod.file", f"{name!r}: {err}") from None
     except (OSError, ValueError) as err:
@@ -261,13 +262,13 @@ def _parse_curve_file(rod: dict) -> Shape:
 
 
 def _parse_stiffness(value: object) -> Stiffness:
-    table = _table(value, "rod.stiffness")
-    _check_keys(table, "rod.stiffness", _STIFFNESS_KEYS)
+    table = read_table(value, "rod.stiffness")
+    check_keys(table, "rod.stiffness", _STIFFNESS_KEYS)
 
     def positive(name: str) -> float:
-        return _real(table[name], f"rod.stiffness.{name}", _POSITIVE, _pos)
+        return read_real(table[name], f"rod.stiffness.{name}", POSITIVE, is_positive)
 
-    _required(table, "EA", "rod.stiffness", _POSITIVE)
+    require(table, "EA", "rod.stiffness", POSITIVE)
     ea = positive("EA")
     if "EI" in table and ("EI1" in table or "EI2" in table):
         raise SceneError(
@@ -282,14 +283,14 @@ def _parse_stiffness(value: object) -> Stiffness:
         missing = "EI2" if "EI1" in table else "EI1" if "EI2" in table else "EI"
         raise SceneError(
             f"rod.stiffness.{missing}",
-            f"required: must be {_POSITIVE} (EI for a section bending alike about both axes, "
+            f"required: must be {POSITIVE} (EI for a section bending alike about both axes, "
             "or EI1 and EI2 about the principal axes e1 and e2 = d x e1)",
         )
     gj = positive("GJ") if "GJ" in table else None
     orientation = None
     if "orientation" in table:
-        orientation = _vector(table["orientation"], "rod.stiffness.orientation")
-        if _norm(orientation) == 0:
+        orientation = read_vector(table["orientation"], "rod.stiffness.orientation")
+        if norm(orientation) == 0:
             raise SceneError("rod.stiffness.orientation", "must be a nonzero vector")
     return Stiffness(EA=ea, EI=ei, GJ=gj, EI2=ei2, orientation=orientation)
 
@@ -297,23 +298,23 @@ def _parse_stiffness(value: object) -> Stiffness:
 def _parse_section(value: object) -> tuple[sections.SectionProperties, Vec3 | None]:
     """The section's geometry (fenics_rods.sections) and its orientation vector, if given."""
     key = "rod.section"
-    table = _table(value, key)
+    table = read_table(value, key)
     shapes = ", ".join(f'"{s}"' for s in SHAPES)
     if "shape" not in table:
         raise SceneError(f"{key}.shape", f"required: one of {shapes}")
-    shape = _choice(table["shape"], f"{key}.shape", SHAPES)
-    _check_keys(
+    shape = read_choice(table["shape"], f"{key}.shape", SHAPES)
+    check_keys(
         table, key, (*_SECTION_KEYS[shape], "orientation"), f'[{key}] with shape = "{shape}"'
     )
 
     def length(name: str) -> float:
-        raw = _required(table, name, key, _POSITIVE)
-        return _real(raw, f"{key}.{name}", _POSITIVE, _pos)
+        raw = require(table, name, key, POSITIVE)
+        return read_real(raw, f"{key}.{name}", POSITIVE, is_positive)
 
     orientation = None
     if "orientation" in table:
-        orientation = _vector(table["orientation"], f"{key}.orientation")
-        if _norm(orientation) == 0:
+        orientation = read_vector(table["orientation"], f"{key}.orientation")
+        if norm(orientation) == 0:
             raise SceneError(f"{key}.orientation", "must be a nonzero vector")
     if shape == "circle":
         return sections.circle(length("radius")), orientation
@@ -323,8 +324,8 @@ def _parse_section(value: object) -> tuple[sections.SectionProperties, Vec3 | No
         if ri >= ro:
             raise SceneError(
                 f"{key}.inner_radius",
-                f"must be a positive number smaller than outer_radius = {_show(ro)}, "
-                f"got {_show(table['inner_radius'])}",
+                f"must be a positive number smaller than outer_radius = {show(ro)}, "
+                f"got {show(table['inner_radius'])}",
             )
         return sections.annulus(ro, ri), orientation
     if shape == "rectangle":  # width along the section axis e1, height along e2
@@ -338,19 +339,19 @@ def _parse_section(value: object) -> tuple[sections.SectionProperties, Vec3 | No
 def _parse_material(value: object) -> tuple[float, float, float | None]:
     """Return Young's modulus E, shear modulus G and density (or None)."""
     key = "rod.material"
-    table = _table(value, key)
-    _check_keys(table, key, _MATERIAL_KEYS)
-    young = _real(_required(table, "E", key, _POSITIVE), f"{key}.E", _POSITIVE, _pos)
+    table = read_table(value, key)
+    check_keys(table, key, _MATERIAL_KEYS)
+    young = read_real(require(table, "E", key, POSITIVE), f"{key}.E", POSITIVE, is_positive)
     if "nu" in table and "G" in table:
         raise SceneError(f"{key}.G", "give exactly one of nu or G, got both")
     if "nu" in table:
-        nu = _real(table["nu"], f"{key}.nu", "a number in (-1, 0.5]", lambda x: -1.0 < x <= 0.5)
+        nu = read_real(table["nu"], f"{key}.nu", "a number in (-1, 0.5]", lambda x: -1.0 < x <= 0.5)
         shear = young / (2.0 * (1.0 + nu))
     elif "G" in table:
-        shear = _real(table["G"], f"{key}.G", _POSITIVE, _pos)
+        shear = read_real(table["G"], f"{key}.G", POSITIVE, is_positive)
     else:
         raise SceneError(f"{key}.nu", "required: give exactly one of nu (in (-1, 0.5]) or G (> 0)")
     density = None
     if "density" in table:
-        density = _real(table["density"], f"{key}.density", _POSITIVE, _pos)
+        density = read_real(table["density"], f"{key}.density", POSITIVE, is_positive)
     return young, shear, density

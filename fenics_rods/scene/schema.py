@@ -1,13 +1,13 @@
-"""The scene's frozen dataclasses and the allowed values of its keys (no DOLFINx)."""
+"""The allowed values of the scene's keys and the frozen dataclasses of its tables (no DOLFINx).
+
+The scene itself, which holds them, is :class:`fenics_rods.scene.problem.Scene`.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
-from fenics_rods.scene.reference import ReferenceSpec
-from fenics_rods.scene.values import SolverValue, Vec3, _listed
+from fenics_rods.scene.values import Vec3
 
 ENDS = ("start", "end")
 BC_TYPES = ("clamped", "pinned", "free")
@@ -30,8 +30,6 @@ QUADRATURE_DEGREES = (2, 30)
 #: exact for the quadratic energy of a straight cell; UFL's own estimate (~134) costs 6x.
 DEFAULT_QUADRATURE_DEGREE = 4
 
-#: Saint-Venant torsion constant of a square of side a, divided by a^4.
-SQUARE_TORSION = 0.140577014955
 #: Relative tolerance of the planarity test that admits dead end moments.
 PLANAR_TOL = 1e-12
 
@@ -290,197 +288,15 @@ class Output:
 
 
 @dataclass(frozen=True, slots=True)
-class Scene:
-    """A validated rod problem.
+class ReferenceSpec:
+    """A scene's [reference] table (checked against the scene by fenics_rods.scene.reference).
 
     Attributes:
-        rod: the rod.
-        bcs: the supports of the start (index 0) and the end (index 1).
-        loads: the loads in the order given.
-        effects: the modelled effects, as given.
-        analysis: analysis type and load stepping.
-        discretisation: discretisation choices.
-        solver_options: PETSc options (names without leading '-'), read-only.
-        output: output choices.
-        source: where the scene came from (a file name or "<dict>").
+        kind: one of :data:`fenics_rods.scene.reference.KINDS`.
+        frequencies: modal kinds: how many bending frequencies are compared.
+        position: kind "tip": the reference tip position.
     """
 
-    rod: Rod
-    bcs: tuple[BC, BC]
-    loads: tuple[Load, ...]
-    effects: Effects
-    analysis: Analysis
-    discretisation: Discretisation
-    solver_options: Mapping[str, SolverValue] = field(hash=False)
-    output: Output
-    source: str = "<dict>"
-    initial: Initial = Initial()
-    principle: str = "four-field"
-    principle_reason: str = ""
-    #: the [reference] table (a closed form for `fenics-rods study`; `run` ignores it)
-    reference: ReferenceSpec | None = None
-
-    @property
-    def torsion_active(self) -> bool:
-        """Whether the twist is a field of the problem (effects.torsion resolved; always
-        with the mixed principle, whose section rotation carries it)."""
-        if self.principle == "mixed":
-            return True
-        if isinstance(self.effects.torsion, bool):
-            return self.effects.torsion
-        from fenics_rods.scene.checks import _torsion_demand  # checks import this module
-
-        return _torsion_demand(self.loads + self.initial.loads, self.bcs) is not None
-
-    @property
-    def plane_normal(self) -> Vec3 | None:
-        """Unit normal of the plane the scene is solved in, or None for a 3D solve.
-
-        With effects.planar = "auto" a scene is planar when its rod, forces, support targets
-        and moments lie in (moments: normal to) one plane that they determine; a dead moment
-        always makes it planar, since the four-field principle represents it only there.
-        """
-        if self.effects.planar is False or self.principle == "mixed":
-            return None
-        loads = self.loads + self.initial.loads
-        has_moment = any(ld.type == "moment" for ld in loads)
-        moving = self.analysis.type in ("modal", "dynamic")
-        if moving and self.effects.planar == "auto" and not has_moment:
-            return None  # vibration modes and motions are three-dimensional
-        from fenics_rods.scene.checks import _scene_plane  # checks import this module
-
-        return _scene_plane(self.rod, self.bcs, loads)
-
-    @property
-    def free_rotation(self) -> bool:
-        """Whether the supports leave a rigid rotation free: one end pinned and the other free
-        (the rod swings about the pin). Its loads hold it, but its stiffness is singular at
-        the unloaded start: static solves are regularised (pseudo-transient continuation)."""
-        return sorted(bc.type for bc in self.bcs) == ["free", "pinned"]
-
-    @property
-    def prestressed(self) -> bool:
-        """Whether there is anything to solve statically: a load or a support that moves to a
-        target (position, direction, twist or rotation). Without either, the reference state
-        is the equilibrium and a modal run is about it, with no static solve."""
-        return bool(self.loads) or any(
-            bc.position is not None
-            or bc.direction is not None
-            or bool(bc.twist)
-            or bc.rotation is not None
-            for bc in self.bcs
-        )
-
-    @property
-    def inertia(self) -> str | None:
-        """The kinetic energy of a modal analysis (effects.inertia resolved), None for statics.
-
-        auto: "rotary+spin" with a twist field and rod.inertia.i_par, else "rotary" with
-        i_perp, else "translational".
-        """
-        if self.analysis.type == "static":
-            return None
-        if self.effects.inertia != "auto":
-            return self.effects.inertia
-        if self.analysis.type == "dynamic" and self.analysis.integrator == "energy":
-            return "translational"
-        mixed = self.principle == "mixed"  # which leaves out the spin about d (Section 6)
-        if (
-            not mixed
-            and self.torsion_active
-            and self.rod.i_par is not None
-            and self.rod.i_perp is not None
-        ):
-            return "rotary+spin"
-        return "rotary" if self.rod.i_perp is not None else "translational"
-
-    @property
-    def petsc_options(self) -> dict[str, SolverValue]:
-        """A fresh, mutable copy of the PETSc options."""
-        return dict(self.solver_options)
-
-    def bc(self, end: str) -> BC:
-        """The support of one end.
-
-        Args:
-            end: "start" or "end".
-
-        Returns:
-            The BC of that end (type "free" if the scene gave none).
-
-        Raises:
-            ValueError: if end is neither "start" nor "end".
-        """
-        if end not in ENDS:
-            raise ValueError(f'end must be "start" or "end", got {end!r}')
-        return self.bcs[ENDS.index(end)]
-
-    def describe(self) -> dict[str, Any]:
-        """A JSON-able dict of the resolved scene, e.g. for summary.json.
-
-        Returns:
-            Nested dicts, lists, strings, numbers, booleans and None.
-        """
-        rod = self.rod
-        return {
-            "source": self.source,
-            "rod": {
-                "length": rod.length,
-                "elements": rod.elements,
-                "origin": list(rod.origin),
-                "direction": list(rod.direction),
-                "grading": rod.grading,
-                "stiffness": {
-                    "EA": rod.stiffness.EA,
-                    "EI": rod.stiffness.EI,
-                    "GJ": rod.stiffness.GJ,
-                },
-                "rhoA": rod.rhoA,
-                "i_perp": rod.i_perp,
-                "i_par": rod.i_par,
-                "radius": rod.radius,
-            },
-            "bcs": [
-                {
-                    "end": bc.end,
-                    "type": bc.type,
-                    "position": _listed(bc.position),
-                    "direction": _listed(bc.direction),
-                    "twist": bc.twist,
-                    "motion": None
-                    if bc.motion is None
-                    else {"amplitude": list(bc.motion[0]), "frequency": bc.motion[1]},
-                }
-                for bc in self.bcs
-            ],
-            "loads": [
-                {"type": ld.type, "end": ld.end, "value": _listed(ld.value)}
-                | ({"at": ld.at} if ld.at is not None else {})
-                for ld in self.loads
-            ],
-            "effects": {
-                "torsion": self.effects.torsion,
-                "torsion_active": self.torsion_active,
-                "planar": self.effects.planar,
-                "plane_normal": _listed(self.plane_normal),
-                "inertia": self.inertia,
-                "damping": None if self.effects.damping is None else list(self.effects.damping),
-            },
-            "analysis": {
-                "type": self.analysis.type,
-                "load_steps": self.analysis.load_steps,
-                "max_step_cuts": self.analysis.max_step_cuts,
-            }
-            | ({"modes": self.analysis.modes} if self.analysis.type == "modal" else {}),
-            "discretisation": {
-                "axial": self.discretisation.axial,
-                "quadrature_degree": self.discretisation.quadrature_degree,
-            },
-            "solver": dict(self.solver_options),
-            "output": {
-                "dir": self.output.dir,
-                "xdmf": self.output.xdmf,
-                "png": self.output.png,
-                "resultants": self.output.resultants,
-            },
-        }
+    kind: str
+    frequencies: int = 4
+    position: Vec3 | None = None

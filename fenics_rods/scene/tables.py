@@ -30,25 +30,25 @@ from fenics_rods.scene.schema import (
     Output,
 )
 from fenics_rods.scene.values import (
-    _POSITIVE,
-    _VECTOR,
+    POSITIVE,
+    VECTOR,
     SolverValue,
     Vec3,
-    _array_of_tables,
-    _bool,
-    _check_keys,
-    _choice,
-    _direction,
-    _integer,
-    _pos,
-    _real,
-    _required,
-    _show,
-    _table,
-    _vector,
+    check_keys,
+    is_positive,
+    read_array_of_tables,
+    read_bool,
+    read_choice,
+    read_direction,
+    read_integer,
+    read_real,
+    read_table,
+    read_vector,
+    require,
+    show,
 )
 
-_TOP_KEYS = (
+TOP_KEYS = (
     "rod",
     "bc",
     "load",
@@ -96,21 +96,21 @@ _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 # --------------------------------------------------------------------------- tables
 
 
-def _parse_bcs(value: object) -> tuple[BC, BC]:
-    entries = _array_of_tables(value, "bc")
+def parse_bcs(value: object) -> tuple[BC, BC]:
+    entries = read_array_of_tables(value, "bc")
     found: dict[str, BC] = {}
     for k, raw in enumerate(entries):
         key = f"bc[{k}]"
-        table = _table(raw, key)
-        _check_keys(table, key, _BC_KEYS)
+        table = read_table(raw, key)
+        check_keys(table, key, _BC_KEYS)
         ends = ", ".join(f'"{e}"' for e in ENDS)
-        end = _choice(_required(table, "end", key, f"one of {ends}"), f"{key}.end", ENDS)
+        end = read_choice(require(table, "end", key, f"one of {ends}"), f"{key}.end", ENDS)
         if end in found:
             raise SceneError(
                 f"{key}.end", f'each end may have at most one [[bc]]; "{end}" is given twice'
             )
         types = ", ".join(f'"{t}"' for t in BC_TYPES)
-        kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", BC_TYPES)
+        kind = read_choice(require(table, "type", key, f"one of {types}"), f"{key}.type", BC_TYPES)
         for name, (kinds, verb) in _BC_TARGETS.items():
             if name in table and kind not in kinds:
                 allowed = " or ".join(f'"{k}"' for k in kinds)
@@ -119,14 +119,14 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                 )
         position = direction = twist = None
         if "position" in table:
-            position = _vector(table["position"], f"{key}.position")
+            position = read_vector(table["position"], f"{key}.position")
         if "direction" in table:
-            direction = _direction(table["direction"], f"{key}.direction")
+            direction = read_direction(table["direction"], f"{key}.direction")
         if "twist" in table:
-            twist = _real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
+            twist = read_real(table["twist"], f"{key}.twist", "a finite number (an angle in rad)")
         rotation = None
         if "rotation" in table:
-            rotation = _vector(table["rotation"], f"{key}.rotation")
+            rotation = read_vector(table["rotation"], f"{key}.rotation")
             if "direction" in table or "twist" in table:
                 raise SceneError(
                     f"{key}.rotation",
@@ -135,17 +135,17 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                 )
         motion = None
         if "motion" in table:
-            mtable = _table(table["motion"], f"{key}.motion")
-            _check_keys(mtable, f"{key}.motion", _MOTION_KEYS)
-            amplitude = _vector(
-                _required(mtable, "amplitude", f"{key}.motion", "a vector"),
+            mtable = read_table(table["motion"], f"{key}.motion")
+            check_keys(mtable, f"{key}.motion", _MOTION_KEYS)
+            amplitude = read_vector(
+                require(mtable, "amplitude", f"{key}.motion", "a vector"),
                 f"{key}.motion.amplitude",
             )
-            frequency = _real(
-                _required(mtable, "frequency", f"{key}.motion", _POSITIVE),
+            frequency = read_real(
+                require(mtable, "frequency", f"{key}.motion", POSITIVE),
                 f"{key}.motion.frequency",
-                _POSITIVE,
-                _pos,
+                POSITIVE,
+                is_positive,
             )
             motion = (amplitude, frequency)
             if position is not None:
@@ -154,7 +154,7 @@ def _parse_bcs(value: object) -> tuple[BC, BC]:
                     "shakes the end about its reference position: give motion or position, "
                     "not both",
                 )
-        slide = _bool(table.get("slide", False), f"{key}.slide")
+        slide = read_bool(table.get("slide", False), f"{key}.slide")
         if slide:
             _check_slide(key, direction, motion)
         found[end] = BC(
@@ -184,40 +184,42 @@ def _check_slide(key: str, direction: Vec3 | None, motion: tuple | None) -> None
         raise SceneError(f"{key}.motion", "a sliding clamp cannot be shaken; remove motion")
 
 
-def _parse_initial(value: object) -> Initial:
-    table = _table(value, "initial")
-    _check_keys(table, "initial", _INITIAL_KEYS)
-    state = _choice(table.get("state", "reference"), "initial.state", INITIAL_STATES)
-    loads = _parse_loads(table.get("load", []), "initial.load")
+def parse_initial(value: object) -> Initial:
+    table = read_table(value, "initial")
+    check_keys(table, "initial", _INITIAL_KEYS)
+    state = read_choice(table.get("state", "reference"), "initial.state", INITIAL_STATES)
+    loads = parse_loads(table.get("load", []), "initial.load")
     if loads and state != "static":
         raise SceneError("initial.load", 'is used only with initial.state = "static"')
     velocity = None
     if "velocity" in table:
-        velocity = _vector(table["velocity"], "initial.velocity")
+        velocity = read_vector(table["velocity"], "initial.velocity")
     mode = amplitude = None
     if "mode" in table:
-        mode = _integer(table["mode"], "initial.mode", "an integer >= 1", lambda n: n >= 1)
-        amplitude = _real(
-            _required(table, "amplitude", "initial", _POSITIVE),
+        mode = read_integer(table["mode"], "initial.mode", "an integer >= 1", lambda n: n >= 1)
+        amplitude = read_real(
+            require(table, "amplitude", "initial", POSITIVE),
             "initial.amplitude",
-            _POSITIVE,
-            _pos,
+            POSITIVE,
+            is_positive,
         )
     elif "amplitude" in table:
         raise SceneError("initial.amplitude", "is used only with initial.mode")
     return Initial(state=state, loads=loads, velocity=velocity, mode=mode, amplitude=amplitude)
 
 
-def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
-    entries = _array_of_tables(value, prefix)
+def parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
+    entries = read_array_of_tables(value, prefix)
     loads = []
     types = ", ".join(f'"{t}"' for t in LOAD_TYPES)
     ends = ", ".join(f'"{e}"' for e in ENDS)
     for k, raw in enumerate(entries):
         key = f"{prefix}[{k}]"
-        table = _table(raw, key)
-        _check_keys(table, key, _LOAD_KEYS)
-        kind = _choice(_required(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES)
+        table = read_table(raw, key)
+        check_keys(table, key, _LOAD_KEYS)
+        kind = read_choice(
+            require(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES
+        )
         end = at = None
         if "at" in table:
             if kind not in ("force", "moment"):
@@ -226,10 +228,10 @@ def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
                 )
             if "end" in table:
                 raise SceneError(f"{key}.at", "give either end or at (an arc length), not both")
-            at = _real(table["at"], f"{key}.at", "an arc length S >= 0", lambda x: x >= 0)
+            at = read_real(table["at"], f"{key}.at", "an arc length S >= 0", lambda x: x >= 0)
         elif kind in POINT_LOADS:
-            end = _choice(
-                _required(table, "end", key, f"one of {ends} for a {kind} (or at = S)"),
+            end = read_choice(
+                require(table, "end", key, f"one of {ends} for a {kind} (or at = S)"),
                 f"{key}.end",
                 ENDS,
             )
@@ -240,88 +242,93 @@ def _parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
             )
         load_value: Vec3 | float
         if kind in VECTOR_LOADS:
-            load_value = _vector(_required(table, "value", key, _VECTOR), f"{key}.value")
+            load_value = read_vector(require(table, "value", key, VECTOR), f"{key}.value")
         else:
-            load_value = _real(_required(table, "value", key, "a finite number"), f"{key}.value")
+            load_value = read_real(require(table, "value", key, "a finite number"), f"{key}.value")
         follower = table.get("follower", False)
         if not isinstance(follower, bool):
-            raise SceneError(f"{key}.follower", f"must be true or false, got {_show(follower)}")
+            raise SceneError(f"{key}.follower", f"must be true or false, got {show(follower)}")
         if "follower" in table and kind != "moment":
             raise SceneError(f"{key}.follower", f"is used only with a moment, not a {kind}")
         loads.append(Load(type=kind, end=end, value=load_value, follower=follower, at=at))
     return tuple(loads)
 
 
-def _parse_effects(value: object) -> Effects:
-    table = _table(value, "effects")
-    _check_keys(table, "effects", _EFFECTS_KEYS)
+def parse_effects(value: object) -> Effects:
+    table = read_table(value, "effects")
+    check_keys(table, "effects", _EFFECTS_KEYS)
     torsion = table.get("torsion", "auto")
     if not (isinstance(torsion, bool) or torsion == "auto"):
-        raise SceneError("effects.torsion", f'must be "auto", true or false, got {_show(torsion)}')
+        raise SceneError("effects.torsion", f'must be "auto", true or false, got {show(torsion)}')
     planar = table.get("planar", "auto")
     if not (isinstance(planar, bool) or planar == "auto"):
-        raise SceneError("effects.planar", f'must be "auto", true or false, got {_show(planar)}')
-    inertia = _choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
+        raise SceneError("effects.planar", f'must be "auto", true or false, got {show(planar)}')
+    inertia = read_choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
     damping = None
     if "damping" in table:
-        dtable = _table(table["damping"], "effects.damping")
-        _check_keys(dtable, "effects.damping", _DAMPING_KEYS)
+        dtable = read_table(table["damping"], "effects.damping")
+        check_keys(dtable, "effects.damping", _DAMPING_KEYS)
         coeffs = tuple(
-            _real(dtable.get(k, 0.0), f"effects.damping.{k}", "a number >= 0", lambda x: x >= 0)
+            read_real(dtable.get(k, 0.0), f"effects.damping.{k}", "a number >= 0", lambda x: x >= 0)
             for k in _DAMPING_KEYS
         )
         damping = coeffs if any(c > 0 for c in coeffs) else None
     return Effects(torsion=torsion, planar=planar, inertia=inertia, damping=damping)
 
 
-def _parse_analysis(value: object) -> Analysis:
-    table = _table(value, "analysis")
-    _check_keys(table, "analysis", _ANALYSIS_KEYS)
+def parse_analysis(value: object) -> Analysis:
+    table = read_table(value, "analysis")
+    check_keys(table, "analysis", _ANALYSIS_KEYS)
     kind = table.get("type", "static")
     if not isinstance(kind, str) or kind not in ANALYSES:
         allowed = ", ".join(f'"{a}"' for a in ANALYSES)
-        raise SceneError("analysis.type", f"must be {allowed}, got {_show(kind)}")
-    steps = _integer(
+        raise SceneError("analysis.type", f"must be {allowed}, got {show(kind)}")
+    steps = read_integer(
         table.get("load_steps", 1), "analysis.load_steps", "an integer >= 1", lambda n: n >= 1
     )
-    cuts = _integer(
+    cuts = read_integer(
         table.get("max_step_cuts", 10),
         "analysis.max_step_cuts",
         "an integer >= 0",
         lambda n: n >= 0,
     )
-    modes = _integer(table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1)
+    modes = read_integer(
+        table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1
+    )
     if "modes" in table and kind != "modal":
         raise SceneError("analysis.modes", 'is used only with analysis.type = "modal"')
     dynamic = {}
     if kind == "dynamic":
         for name in ("t_end", "dt"):
-            dynamic[name] = _real(
-                _required(table, name, "analysis", _POSITIVE), f"analysis.{name}", _POSITIVE, _pos
+            dynamic[name] = read_real(
+                require(table, name, "analysis", POSITIVE),
+                f"analysis.{name}",
+                POSITIVE,
+                is_positive,
             )
-        dynamic["integrator"] = _choice(
+        dynamic["integrator"] = read_choice(
             table.get("integrator", "energy"), "analysis.integrator", INTEGRATORS
         )
-        dynamic["rho_inf"] = _real(
+        dynamic["rho_inf"] = read_real(
             table.get("rho_inf", 0.8),
             "analysis.rho_inf",
             "a number in [0, 1]",
             lambda x: 0.0 <= x <= 1.0,
         )
-        dynamic["output_every"] = _integer(
+        dynamic["output_every"] = read_integer(
             table.get("output_every", 1),
             "analysis.output_every",
             "an integer >= 1",
             lambda n: n >= 1,
         )
         if dynamic["dt"] > dynamic["t_end"]:
-            raise SceneError("analysis.dt", f"must not exceed t_end = {_show(dynamic['t_end'])}")
+            raise SceneError("analysis.dt", f"must not exceed t_end = {show(dynamic['t_end'])}")
     else:
         for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
             if name in table:
                 raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
-    principle = _choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
-    stability = _choice(
+    principle = read_choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
+    stability = read_choice(
         table.get("stability", "final" if kind == "static" else "off"),
         "analysis.stability",
         STABILITY,
@@ -343,12 +350,12 @@ def _parse_analysis(value: object) -> Analysis:
     )
 
 
-def _parse_discretisation(value: object) -> Discretisation:
-    table = _table(value, "discretisation")
-    _check_keys(table, "discretisation", _DISCRETISATION_KEYS)
-    axial = _choice(table.get("axial", "reduced"), "discretisation.axial", AXIAL)
+def parse_discretisation(value: object) -> Discretisation:
+    table = read_table(value, "discretisation")
+    check_keys(table, "discretisation", _DISCRETISATION_KEYS)
+    axial = read_choice(table.get("axial", "reduced"), "discretisation.axial", AXIAL)
     lo, hi = QUADRATURE_DEGREES
-    degree = _integer(
+    degree = read_integer(
         table.get("quadrature_degree", DEFAULT_QUADRATURE_DEGREE),
         "discretisation.quadrature_degree",
         f"an integer in [{lo}, {hi}]",
@@ -357,8 +364,8 @@ def _parse_discretisation(value: object) -> Discretisation:
     return Discretisation(axial=axial, quadrature_degree=degree)
 
 
-def _parse_solver(value: object) -> dict[str, SolverValue]:
-    table = _table(value, "solver")
+def parse_solver(value: object) -> dict[str, SolverValue]:
+    table = read_table(value, "solver")
     options: dict[str, SolverValue] = {}
     for name, option in table.items():
         key = f"solver.{name}"
@@ -366,7 +373,7 @@ def _parse_solver(value: object) -> dict[str, SolverValue]:
             raise SceneError(
                 key,
                 "a PETSc option name must consist of letters, digits and '_' only (written "
-                f"without the leading '-'), got {_show(name)}",
+                f"without the leading '-'), got {show(name)}",
             )
         if isinstance(option, bool | str | int):
             options[name] = option
@@ -374,20 +381,20 @@ def _parse_solver(value: object) -> dict[str, SolverValue]:
             options[name] = float(option)
         else:
             raise SceneError(
-                key, f"must be a string, integer, finite float or boolean, got {_show(option)}"
+                key, f"must be a string, integer, finite float or boolean, got {show(option)}"
             )
     return options
 
 
-def _parse_output(value: object) -> Output:
-    table = _table(value, "output")
-    _check_keys(table, "output", _OUTPUT_KEYS)
+def parse_output(value: object) -> Output:
+    table = read_table(value, "output")
+    check_keys(table, "output", _OUTPUT_KEYS)
     directory = table.get("dir")
     if directory is not None and (not isinstance(directory, str) or not directory):
-        raise SceneError("output.dir", f"must be a non-empty string, got {_show(directory)}")
+        raise SceneError("output.dir", f"must be a non-empty string, got {show(directory)}")
     return Output(
         dir=directory,
-        xdmf=_bool(table.get("xdmf", True), "output.xdmf"),
-        png=_bool(table.get("png", True), "output.png"),
-        resultants=_bool(table.get("resultants", False), "output.resultants"),
+        xdmf=read_bool(table.get("xdmf", True), "output.xdmf"),
+        png=read_bool(table.get("png", True), "output.png"),
+        resultants=read_bool(table.get("resultants", False), "output.resultants"),
     )

@@ -1,1 +1,2 @@
-"""Solvers that see only the model contract: statics (SNES) now; dynamics and modes later."""
+"""Solvers that see only the model contracts (models.contract): statics (SNES load stepping),
+stability (inertia of the tangent), modes (SLEPc) and time integration (PETSc TS)."""

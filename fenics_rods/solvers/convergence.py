@@ -1,5 +1,13 @@
-"""A Newton stopping test that knows the residual's round-off floor.
+"""Round-off in Newton's stopping tests: the one place that knows the residual's floor.
 
+Two uses of one fact (the residual of a converged fourth-order problem cannot go below a
+floor that grows with the mesh): :class:`RoundOffFloor` is what the static solver accepts a
+load step at, bounded by 10 eps ||J|| max(1, ||u||) from the step's first Jacobian;
+:class:`FloorAwareTest` is the time steppers' test, which finds the floor by stagnation
+because a time step's Jacobian is dominated by the mass and says little of the stiffness's
+round-off.
+
+The stagnation test, in detail:
 The residual of this fourth-order problem cannot fall below a floor that grows with the
 element count and the axial stiffness (measured: 1e-9 at 64 cells, 1e-5 at 1024 on the
 elastica), so PETSc's relative residual test may never be met. Besides PETSc's tests (absolute
@@ -16,11 +24,77 @@ norm, 3 stagnating iterations (at 1024 elements the backtracking steps at the fl
 
 from __future__ import annotations
 
+import logging
 import math
 
+import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
+log = logging.getLogger(__name__)
+
 Reason = PETSc.SNES.ConvergedReason
+
+#: Residual norm below which a converged state is accepted whatever the step's scale: the
+#: round-off floor of this fourth-order problem reaches 1e-5 at 1024 elements.
+FLOOR = 1e-5
+
+
+def round_off_bound(comm: MPI.Comm, jacobian_norm: float, state: np.ndarray) -> float:
+    """10 eps ||J||_inf max(1, ||u||_inf): a pessimistic bound on the round-off in F(u)
+    (collective: ``state`` is this rank's part of u)."""
+    scale = comm.allreduce(float(np.max(np.abs(state), initial=0.0)), op=MPI.MAX)
+    return 10 * np.finfo(float).eps * jacobian_norm * max(1.0, scale)
+
+
+class RoundOffFloor:
+    """What the static solver knows of round-off: the floor a converged step cannot go below
+    and whether a start state already solves the unloaded problem.
+
+    A fourth-order problem's floor grows with the mesh (||J|| ~ EI/h^3; README,
+    "Statics"), so a fixed absolute floor rejected converged fine-mesh states. The floor
+    takes ||J|| of the step's first Jacobian (``jacobian_norm``, recorded by the solver's
+    monitor) and u of the last accepted state, not of the final iterate, so that a blown-up
+    iterate cannot raise its own floor; never below :data:`FLOOR`.
+    """
+
+    def __init__(self, comm: MPI.Comm) -> None:
+        self.comm = comm
+        #: ||J||_inf of the current step's first Jacobian (None: no Jacobian was needed)
+        self.jacobian_norm: float | None = None
+        #: the round-off residual of the start state (None: the start is not at round-off)
+        self.noise: float | None = None
+
+    def floor(self, start: np.ndarray) -> float:
+        """The residual a state converged from ``start`` cannot be asked to go below."""
+        if self.jacobian_norm is None:  # converged at the start: no Jacobian was needed
+            return FLOOR
+        return max(FLOOR, round_off_bound(self.comm, self.jacobian_norm, start))
+
+    def measure_noise(self, fnorm: float, jacobian_norm: float, state: np.ndarray) -> None:
+        """Record ``fnorm``, the residual of the start state at load factor 0, as pure
+        round-off if it is within :func:`round_off_bound` (the start is the stress-free
+        reference, an exact equilibrium without loads; J is assembled, never factorised)."""
+        bound = round_off_bound(self.comm, jacobian_norm, state)
+        self.noise = fnorm if math.isfinite(fnorm) and fnorm <= bound else None
+        log.debug("round-off residual of the start: %.3e (bound %.3e)", fnorm, bound)
+
+    def at_round_off(self, fnorm: float, loaded: bool) -> bool:
+        """Whether u already solves F(u) = 0 to round-off: the load factor does nothing
+        (``loaded`` false: no loads, no moving supports) and ||F(u)|| is within 10 times the
+        round-off residual of the reference.
+
+        Nothing is factorised: the unloaded reference of a rod whose stiffness is singular
+        there (an unsupported rod, a pinned one) is accepted without a linear solve, whatever
+        round-off its residual carries on this machine (SNES's absolute test compares it with
+        a fixed 1e-12 instead, which one CPU passed and another did not). A load, however
+        small, is never taken for round-off: residual norms mix stiff and soft directions (the
+        round-off residual of a straight rod with EA = 1e8 exceeds a fifth of that of a
+        transverse load of 1e-5 per length, whose deflection Newton finds to 1e-9).
+        """
+        if loaded:
+            return False
+        return self.noise is not None and math.isfinite(fnorm) and fnorm <= 10 * self.noise
 
 
 class ReferenceResidualTest:

@@ -3,7 +3,7 @@ python whose step solves the step equations with SNES: petsc4py 3.25 does not ex
 formulation setter of TSDISCGRAD) and generalised-alpha for second-order systems (TSALPHA2).
 Both see forms and functions, never a principle.
 
-Measured on a stiff rod released from a 3D static deflection (../shared/FENICSX-NOTES.md): at
+Measured on a stiff rod released from a 3D static deflection (docs/NOTES.md): at
 dt = T1/20 the implicit midpoint rule, the trapezoidal rule and generalised-alpha with
 rho_inf = 1 blew up; rho_inf = 0.8 survived with 58 % energy loss; a discrete-gradient step
 kept |dE|/E0 at 1e-10. So the discrete gradient is the default for conservative scenes and
@@ -19,17 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 import ufl
 from dolfinx import fem
-from dolfinx.fem.petsc import (
-    NonlinearProblem,
-    apply_lifting,
-    assemble_matrix,
-    assemble_vector,
-    create_matrix,
-    create_vector,
-    set_bc,
-)
+from dolfinx.fem.petsc import create_vector, set_bc
 from petsc4py import PETSc
 
+from fenics_rods.solvers.assembly import FormSum, SummedProblem
 from fenics_rods.solvers.convergence import FloorAwareTest
 from fenics_rods.solvers.statics import default_options
 
@@ -49,13 +42,13 @@ class StepOutcome:
 
 
 class EnergyIntegrator:
-    """The discrete-gradient step in midpoint unknowns (see FourFieldStatics.energy_step_forms).
+    """The discrete-gradient step in midpoint unknowns (see FourFieldModel.energy_step_forms).
 
     Args:
         u: the unknown: the midpoint state during a solve, the state between steps.
         start, velocity: the state u_n and velocity v_n at the start of a step.
         dt: the step size constant the forms are written with.
-        residual, jacobian: the step's forms.
+        residual, jacobian: the step's forms (sums).
         bcs: supports (fixed in time).
         petsc_options: SNES options under rods_dyn_energy_.
         max_cuts: how often a step that does not converge may be halved.
@@ -67,12 +60,13 @@ class EnergyIntegrator:
         start: fem.Function,
         velocity: fem.Function,
         dt: fem.Constant,
-        residual: ufl.Form,
-        jacobian: ufl.Form,
+        residual: list[ufl.Form],
+        jacobian: list[ufl.Form],
         bcs: list[fem.DirichletBC],
         petsc_options: dict | None = None,
         max_cuts: int = 5,
         prescribe: Callable[..., None] | None = None,
+        jit_options: dict | None = None,
     ) -> None:
         self.u, self.start, self.velocity, self.dt = u, start, velocity, dt
         self.prescribe = prescribe
@@ -97,13 +91,13 @@ class EnergyIntegrator:
             else ["basic", "bt"]
         )
         options["snes_linesearch_type"] = self.line_searches[0]
-        self.problem = NonlinearProblem(
-            residual,
+        self.problem = SummedProblem(
+            FormSum(residual, jit_options),
+            FormSum(jacobian, jit_options),
             u,
-            bcs=bcs,
-            J=jacobian,
-            petsc_options_prefix=PREFIX_ENERGY,
-            petsc_options=options,
+            bcs,
+            PREFIX_ENERGY,
+            options,
         )
         self.snes = self.problem.solver
         self.snes.setConvergenceTest(FloorAwareTest())
@@ -209,7 +203,7 @@ class EnergyIntegrator:
 
     def destroy(self) -> None:
         self.ts.destroy()
-        self.snes.destroy()
+        self.problem.destroy()
 
 
 class _DiscreteGradientTS:
@@ -236,21 +230,22 @@ class AlphaIntegrator:
         velocity: fem.Function,
         acceleration: fem.Function,
         shifts: tuple[fem.Constant, fem.Constant],
-        residual: ufl.Form,
-        jacobian: ufl.Form,
+        residual: list[ufl.Form],
+        jacobian: list[ufl.Form],
         bcs: list[fem.DirichletBC],
         rho_inf: float,
         dt: float,
         petsc_options: dict | None = None,
         prescribe: Callable[..., None] | None = None,
+        jit_options: dict | None = None,
     ) -> None:
         self.u, self.velocity, self.acceleration = u, velocity, acceleration
         self.prescribe = prescribe
         self.shifts, self.bcs = shifts, bcs
-        self.F = fem.form(residual)
-        self.J = fem.form(jacobian)
+        self.F = FormSum(residual, jit_options)
+        self.J = FormSum(jacobian, jit_options)
         comm = u.function_space.mesh.comm
-        self.A = create_matrix(self.J)
+        self.A = self.J.create_matrix()
         self.b = create_vector(u.function_space)
         self.ts = PETSc.TS().create(comm)
         self.ts.setOptionsPrefix(PREFIX_ALPHA)
@@ -297,8 +292,8 @@ class AlphaIntegrator:
         self._copy(xdotdot, self.acceleration)
         with F.localForm() as f:
             f.set(0.0)
-        assemble_vector(F, self.F)
-        apply_lifting(F, [self.J], bcs=[self.bcs], x0=[x], alpha=-1.0)
+        self.F.vector(F)
+        self.J.lift(F, self.bcs, x, -1.0)
         F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         set_bc(F, self.bcs, x, -1.0)
 
@@ -309,7 +304,7 @@ class AlphaIntegrator:
         self._copy(xdot, self.velocity)
         self._copy(xdotdot, self.acceleration)
         J.zeroEntries()
-        assemble_matrix(J, self.J, bcs=self.bcs)
+        self.J.matrix(J, self.bcs, diag=1.0)
         J.assemble()
 
     def step(self, dt: float) -> StepOutcome:

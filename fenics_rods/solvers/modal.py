@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,7 @@ from petsc4py import PETSc
 from slepc4py import SLEPc
 
 from fenics_rods.errors import ConvergenceError
+from fenics_rods.solvers.assembly import FormSum
 
 log = logging.getLogger(__name__)
 
@@ -61,25 +63,29 @@ class ModalResult:
 
 
 def solve_modes(
-    stiffness: ufl.Form,
+    stiffness: Sequence[ufl.Form],
     mass: ufl.Form,
     bcs: list[fem.DirichletBC],
     space: fem.FunctionSpace,
     count: int,
     petsc_options: dict | None = None,
     target: float = 0.0,
+    jit_options: dict | None = None,
 ) -> ModalResult:
-    """The ``count`` eigenpairs with omega^2 nearest ``target`` (M-normalised modes).
+    """The ``count`` eigenpairs with omega^2 nearest ``target`` (M-normalised modes);
+    ``stiffness`` is the tangent as a sum of forms (the model's ``jacobian_forms``).
 
     Raises:
         ConvergenceError: SLEPc found fewer than ``count`` converged pairs.
     """
     comm = space.mesh.comm
     t_jit = time.perf_counter()
-    stiffness_form, mass_form = fem.form(stiffness), fem.form(mass)
+    stiffness_sum = FormSum(stiffness, jit_options)
+    mass_form = fem.form(mass, jit_options=jit_options)
     t0 = time.perf_counter()
     jit_time = t0 - t_jit
-    K = assemble_matrix(stiffness_form, bcs=bcs, diag=1.0)
+    K = stiffness_sum.create_matrix()
+    stiffness_sum.matrix(K, bcs, diag=1.0)
     K.assemble()
     M = assemble_matrix(mass_form, bcs=bcs, diag=0.0)
     M.assemble()

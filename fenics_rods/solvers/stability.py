@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import ufl
@@ -26,6 +27,8 @@ from dolfinx import fem
 from dolfinx.fem.petsc import assemble_matrix
 from petsc4py import PETSc
 from slepc4py import SLEPc
+
+from fenics_rods.solvers.assembly import FormSum
 
 log = logging.getLogger(__name__)
 
@@ -59,7 +62,7 @@ class StabilityCheck:
     """Counts the negative eigenvalues of a model's tangent at its current state.
 
     Args:
-        jacobian: the tangent stiffness form (the model's Jacobian).
+        jacobian: the tangent stiffness as a sum of forms (the model's ``jacobian_forms``).
         metric: a symmetric positive semi-definite form for the lowest eigenvalues.
         bcs: the supports (their rows are identity rows of K and zero rows of M).
         count: how many of the lowest eigenvalues to report (0: none, the inertia only).
@@ -68,20 +71,17 @@ class StabilityCheck:
 
     def __init__(
         self,
-        jacobian: ufl.Form,
+        jacobian: Sequence[ufl.Form],
         metric: ufl.Form,
         bcs: list[fem.DirichletBC],
         count: int = 3,
         jit_options: dict | None = None,
     ) -> None:
-        t0 = time.perf_counter()
-        self.K_form = fem.form(jacobian, jit_options=jit_options)
+        self.K_sum = FormSum(jacobian, jit_options)
         self.M_form = fem.form(metric, jit_options=jit_options)
-        self.jit_time = time.perf_counter() - t0
         self.bcs = bcs
         self.count = count
-        self.K = assemble_matrix(self.K_form, bcs=bcs, diag=1.0)
-        self.K.assemble()
+        self.K = self.K_sum.create_matrix()
         self.M = assemble_matrix(self.M_form, bcs=bcs, diag=0.0)
         self.M.assemble()
 
@@ -89,7 +89,7 @@ class StabilityCheck:
         t0 = time.perf_counter()
         K, M = self.K, self.M
         K.zeroEntries()
-        assemble_matrix(K, self.K_form, bcs=self.bcs, diag=1.0)
+        self.K_sum.matrix(K, self.bcs, diag=1.0)
         K.assemble()
         M.zeroEntries()
         assemble_matrix(M, self.M_form, bcs=self.bcs, diag=0.0)

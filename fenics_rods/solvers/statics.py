@@ -1,8 +1,8 @@
 """Nonlinear statics: PETSc SNES Newton over load steps, with automatic step cutting.
 
-The solver sees only the :class:`~fenics_rods.forms.contract.StaticModel` contract.
+The solver sees only the :class:`~fenics_rods.models.contract.StaticModel` contract.
 
-Defaults chosen by measurement on the elastica (../shared/FENICSX-NOTES.md): Newton with the
+Defaults chosen by measurement on the elastica (docs/NOTES.md): Newton with the
 ``basic`` line search (full steps) converged from the straight state in one load step, while
 ``bt``, ``cp`` and ``newtontr`` stalled on the huge axial residual of the first step. The
 residual floor of this fourth-order problem grows with the element count (1e-9 at 64 cells,
@@ -21,12 +21,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
-from dolfinx.fem.petsc import NonlinearProblem
-from mpi4py import MPI
 from petsc4py import PETSc
 
-from fenics_rods.forms.contract import StaticModel
-from fenics_rods.solvers.convergence import ReferenceResidualTest
+from fenics_rods.models.contract import StaticModel
+from fenics_rods.solvers.assembly import FormSum, SummedProblem
+from fenics_rods.solvers.convergence import ReferenceResidualTest, RoundOffFloor
 
 log = logging.getLogger(__name__)
 
@@ -40,10 +39,6 @@ MAX_FRAME_TURN = np.pi / 4
 
 #: Pseudo-transient continuation (the ``regularisation`` of StaticSolver): its iteration cap.
 PTC_MAX_IT = 200
-
-#: Residual norm below which a converged state is accepted whatever the step's scale: the
-#: measured round-off floor of this fourth-order problem reaches 1e-5 at 1024 elements.
-FLOOR = 1e-5
 
 
 def default_options(comm_size: int) -> dict[str, str | int | float]:
@@ -130,22 +125,21 @@ class StaticSolver:
         options.update(petsc_options or {})
         self.options = options
         self._ptc = None
-        jacobian = model.jacobian
+        jacobians = list(model.jacobian_forms)
         if regularisation is not None:
             domain = model.u.function_space.mesh
             self._ptc = fem.Constant(domain, default_scalar_type(0.0))
             metric, self._ptc_factor = regularisation
-            jacobian = jacobian + self._ptc * metric
+            jacobians.append(self._ptc * metric)
         t0 = time.perf_counter()
-        self.problem = NonlinearProblem(
-            model.residual,
+        jit = model.jit_options
+        self.problem = SummedProblem(
+            FormSum(model.residual_forms, jit),
+            FormSum(jacobians, jit),
             model.u,
-            bcs=model.bcs,
-            J=jacobian,
-            petsc_options_prefix=PREFIX,
-            petsc_options=options,
-            form_compiler_options=model.form_compiler_options,
-            jit_options=model.jit_options,
+            model.bcs,
+            PREFIX,
+            options,
         )
         check = getattr(model, "state_check", None)
         if check is not None:  # compiles its forms now: JIT time, not solve time
@@ -160,10 +154,8 @@ class StaticSolver:
         self.snes.setConvergenceHistory(length=1000, reset=True)
         self._updates: list[float] = []
         self._history: list[float] = []
-        self._noise: float | None = None
-        self._jacobian_norm: float | None = None
+        self._floor = RoundOffFloor(comm)
         self.snes.setMonitor(self._monitor)
-        self.predictor = True
         self._work = None
 
     def _monitor(self, snes, its: int, fnorm: float) -> None:
@@ -173,11 +165,12 @@ class StaticSolver:
             self._ptc.value = self._ptc_factor * fnorm
         if its == 0:
             self._updates = []
-            self._jacobian_norm = None
+            self._floor.jacobian_norm = None
             return
         self._updates.append(float(snes.getSolutionUpdate().norm()))
         if its == 1:
-            self._jacobian_norm = float(snes.getJacobian()[0].norm(PETSc.NormType.INFINITY))
+            jac = snes.getJacobian()[0]
+            self._floor.jacobian_norm = float(jac.norm(PETSc.NormType.INFINITY))
 
     def _residual_norm(self) -> float:
         """||F(u)|| at the current state and load factor (prescribed rows: u - g)."""
@@ -187,55 +180,15 @@ class StaticSolver:
         self.snes.computeFunction(vec, self._work)
         return float(self._work.norm())
 
-    def _round_off_floor(self, start: np.ndarray) -> float:
-        """The residual a converged state cannot go below: 10 eps ||J||_inf max(1, ||u||_inf).
-
-        A fourth-order problem's floor grows with the mesh (||J|| ~ EI/h^3): measured 1e-9
-        at 64 elements, 1e-5 at 1024, 1.5e-3 at 16384 (elastica), so a fixed absolute floor
-        rejected converged fine-mesh states. J is the step's first Jacobian and u the last
-        accepted state, not the final iterate, so that a blown-up iterate cannot raise its own
-        floor. Never below ``FLOOR``.
-        """
-        if self._jacobian_norm is None:  # converged at the start: no Jacobian was needed
-            return FLOOR
-        scale = self.model.u.function_space.mesh.comm.allreduce(
-            float(np.max(np.abs(start), initial=0.0)), op=MPI.MAX
-        )
-        return max(FLOOR, 10 * np.finfo(float).eps * self._jacobian_norm * max(1.0, scale))
-
     def _measure_noise(self) -> None:
-        """The residual of the start state at load factor 0: pure round-off when the start is
-        the stress-free reference (an exact equilibrium without loads), which is checked
-        against a pessimistic bound, 10 eps ||J||_inf max(1, ||u||_inf) (J assembled, never
-        factorised); None if the start is not at round-off."""
+        """The residual of the start state at load factor 0, kept if it is round-off
+        (:meth:`RoundOffFloor.measure_noise`)."""
         self.model.set_load_factor(0.0)
         fnorm = self._residual_norm()
-        scale = self.model.u.function_space.mesh.comm.allreduce(
-            float(np.max(np.abs(self.model.u.x.array), initial=0.0)), op=MPI.MAX
-        )
         jac = self.problem.A
         self.snes.computeJacobian(self.model.u.x.petsc_vec, jac)
-        bound = 10 * np.finfo(float).eps * jac.norm(PETSc.NormType.INFINITY) * max(1.0, scale)
-        self._noise = fnorm if np.isfinite(fnorm) and fnorm <= bound else None
-        log.debug("round-off residual of the start: %.3e (bound %.3e)", fnorm, bound)
-
-    def _at_round_off(self, fnorm: float) -> bool:
-        """Whether u already solves F(u) = 0 to round-off: the load factor does nothing (no
-        loads, no moving supports: ``model.loaded`` false) and ||F(u)|| is within 10 times
-        the round-off residual of the reference (:meth:`_measure_noise`).
-
-        Nothing is factorised: the unloaded reference of a rod whose stiffness is singular
-        there (an unsupported rod, a pinned one) is accepted without a linear solve, whatever
-        round-off its residual carries on this machine (SNES's absolute test compares it with
-        a fixed 1e-12 instead; measured: 1e-12 was passed on one CPU and not on another). A
-        load, however small, is never taken for round-off: residual norms mix stiff and soft
-        directions (measured: the round-off residual of a straight rod with EA = 1e8, 5.7e-7,
-        exceeds a fifth of that of a transverse load of 1e-5 per length, whose deflection
-        Newton finds to 1e-9).
-        """
-        if bool(getattr(self.model, "loaded", True)):
-            return False
-        return self._noise is not None and np.isfinite(fnorm) and fnorm <= 10 * self._noise
+        norm = jac.norm(PETSc.NormType.INFINITY)
+        self._floor.measure_noise(fnorm, norm, self.model.u.x.array)
 
     def _solve_at(
         self, load_factor: float, start: np.ndarray, lift: bool = False
@@ -248,7 +201,7 @@ class StaticSolver:
         (measured: clamp turned by 1.5 rad in one load step, "converged" with ||F|| = 1e9 and
         1e24). So a state is accepted only if its residual is also below 1e-2 of the residual
         of standing still, ||F(u_start)|| at the new load factor, or below the absolute
-        round-off floor (:meth:`_round_off_floor`; a tiny load step ends there: 5e-7 measured
+        round-off floor (:class:`RoundOffFloor`; a tiny load step ends there: 5e-7 measured
         at EA L^2/EI = 1e8); and Newton starts from u_start when the predictor is not finite.
         """
         model = self.model
@@ -280,7 +233,7 @@ class StaticSolver:
             u.x.array[:] = start
             u.x.scatter_forward()
             predicted_norm = self._residual_norm()
-        if self._at_round_off(predicted_norm):
+        if self._floor.at_round_off(predicted_norm, bool(getattr(model, "loaded", True))):
             return self._accept_without_newton(predicted_norm)
         self._test.reference = still
         self.problem.solve()
@@ -289,7 +242,7 @@ class StaticSolver:
         self._history = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
         fnorm = float(self.snes.getFunctionNorm())
         finite = np.isfinite(fnorm) and bool(np.all(np.isfinite(u.x.array)))
-        small = fnorm <= max(1e-2 * still, self._round_off_floor(start))
+        small = fnorm <= max(1e-2 * still, self._floor.floor(start))
         ok = reason > 0 and finite and small
         label = _REASONS.get(reason, str(reason))
         if reason > 0 and finite and not small:
@@ -353,7 +306,7 @@ class StaticSolver:
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
             saved = u.x.array.copy()
-            if previous is not None and self.predictor:
+            if previous is not None:
                 lam_prev, u_prev = previous
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
             # the secant predictor is usually the better start even where its residual is
@@ -362,7 +315,7 @@ class StaticSolver:
             # applied or lifted (the model's preference first, the other as the last attempt)
             lift_first = bool(getattr(self.model, "lift_supports", False))
             attempts = [lift_first, not lift_first]
-            if previous is not None and self.predictor:
+            if previous is not None:
                 attempts.insert(0, None)
             for attempt in attempts:
                 u.x.array[:] = saved if attempt is not None else u.x.array
@@ -421,10 +374,7 @@ class StaticSolver:
         """Release the PETSc objects (collective: call on every rank)."""
         if self._work is not None:
             self._work.destroy()
-        self.problem.solver.destroy()
-        self.problem.A.destroy()
-        self.problem.b.destroy()
-        self.problem.x.destroy()
+        self.problem.destroy()
 
 
 __all__ = ["StaticResult", "StaticSolver", "StepRecord", "default_options"]

@@ -1,11 +1,5 @@
-"""What a run costs: wall time split by PETSc's event log, and the peak memory of the process.
-
-The solvers need no change for this: PETSc logs every SNES residual and Jacobian evaluation
-(the DOLFINx assembly callbacks run inside them) and every factorisation and solve, also those
-of SLEPc's spectral transformation and of PETSc TS. Measured on the elastica (serial LU):
-``PCSetUp`` (symbolic + numeric factorisation) is not nested in ``KSPSolve`` (the triangular
-solves), and neither is nested in the SNES evaluation events, so the sums below add up.
-"""
+"""What a run costs: wall time split by the solvers' PETSc event log
+(fenics_rods.solvers.events), and the peak memory of the process."""
 
 from __future__ import annotations
 
@@ -13,35 +7,12 @@ import logging
 import resource
 from dataclasses import dataclass
 
-from petsc4py import PETSc
-
-#: the PETSc events of each part of the solve time
-EVENTS: dict[str, tuple[str, ...]] = {
-    "assembly": ("SNESFunctionEval", "SNESJacobianEval"),
-    "linear": ("PCSetUp", "KSPSolve"),
-}
+from fenics_rods.solvers.events import EVENTS, EventClock
 
 log = logging.getLogger(__name__)
 
 _STATUS = "/proc/self/status"
 _CLEAR_REFS = "/proc/self/clear_refs"
-
-
-class EventClock:
-    """Cumulative times of the :data:`EVENTS` in this process (PETSc's default log)."""
-
-    def __init__(self) -> None:
-        PETSc.Log.begin()  # idempotent: the default log handler
-        self._events = {
-            part: [PETSc.Log.Event(name) for name in names] for part, names in EVENTS.items()
-        }
-
-    def read(self) -> dict[str, float]:
-        """Seconds spent so far in each part (local to this rank)."""
-        return {
-            part: sum(float(ev.getPerfInfo()["time"]) for ev in events)
-            for part, events in self._events.items()
-        }
 
 
 @dataclass
@@ -116,4 +87,9 @@ def split_times(
     return {"jit": jit} | parts | {"other": max(0.0, other), "total": total}
 
 
-__all__ = ["EVENTS", "EventClock", "PeakMemory", "split_times"]
+__all__ = [
+    "EVENTS",
+    "EventClock",
+    "PeakMemory",
+    "split_times",
+]  # EventClock: re-exported for the study

@@ -1,9 +1,9 @@
-"""The composition root of dynamic runs: scene -> initial state -> integrator -> time series."""
+"""Dynamic runs: the initial state (reference or static, a pre-stressed mode, a velocity), the
+integrator (energy-conserving or generalised-alpha), the time series and its files."""
 
 from __future__ import annotations
 
 import logging
-import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -12,12 +12,17 @@ import ufl
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
-from fenics_rods import DOLFINX_VERSION, __version__, io
+from fenics_rods import io
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.jitclock import JitClock, Stopwatch
-from fenics_rods.model import FourFieldStatics
+from fenics_rods.models.base import RodModel
+from fenics_rods.runner.build import build_model, section_inertia, static_solver
+from fenics_rods.runner.files import commit_files
+from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
+from fenics_rods.solvers.modal import solve_modes
+from fenics_rods.solvers.statics import StaticResult
 
 log = logging.getLogger(__name__)
 
@@ -25,12 +30,15 @@ log = logging.getLogger(__name__)
 class _Energies:
     """Kinetic, stored and dead-force work of the current state, compiled once."""
 
-    def __init__(self, model: FourFieldStatics, velocity: fem.Function, inertia) -> None:
+    def __init__(self, model: RodModel, velocity: fem.Function, inertia) -> None:
         self.comm = model.rod.comm
         self.forms = {
-            "kinetic": fem.form(model.kinetic_energy(velocity, inertia)),
-            "potential": fem.form(model.energy),
-            "work": fem.form(model.work_of_dead_forces()),
+            name: fem.form(form, jit_options=model.jit_options)
+            for name, form in (
+                ("kinetic", model.kinetic_energy(velocity, inertia)),
+                ("potential", model.energy),
+                ("work", model.work_of_dead_forces()),
+            )
         }
 
     def __call__(self) -> dict[str, float]:
@@ -45,8 +53,9 @@ class _Energies:
 class _Outputs:
     """Output fields of a dynamic state: the static ones and the velocity Dr[v] at vertices."""
 
-    def __init__(self, model: FourFieldStatics, velocity: fem.Function) -> None:
+    def __init__(self, model: RodModel, velocity: fem.Function) -> None:
         self.model, self.velocity = model, velocity
+        self.jit_options = model.jit_options
 
     def output_expressions(self) -> dict:
         fields = self.model.output_expressions()
@@ -55,14 +64,12 @@ class _Outputs:
 
 
 def initial_state(
-    scene: Scene, model: FourFieldStatics, velocity: fem.Function, comm: MPI.Comm
+    scene: Scene, model: RodModel, velocity: fem.Function, comm: MPI.Comm
 ) -> tuple[bool, str]:
     """Set u (reference or static pre-solve of initial.loads) and the uniform velocity."""
     init = scene.initial
     tangent = model  # whose Jacobian at the initial state gives the release modes
     if init.state == "static":
-        from fenics_rods.runner import build_model, static_solver
-
         pre = build_model(scene, comm, loads=init.loads, mesh=model.rod)
         solver = static_solver(scene, pre, scene.petsc_options)
         result = solver.solve(scene.analysis.load_steps, scene.analysis.max_step_cuts)
@@ -74,15 +81,13 @@ def initial_state(
         pre.set_load_factor(1.0)
         tangent = pre  # the pre-stressed stiffness under the loads that hold the state
     if init.mode is not None:
-        from fenics_rods.runner import section_inertia
-        from fenics_rods.solvers.modal import solve_modes
-
         modal = solve_modes(
-            tangent.jacobian,
+            tangent.jacobian_forms,
             tangent.mass_form(section_inertia(scene, model.rod.mesh)),
             tangent.bcs,
             tangent.space,
             init.mode,
+            jit_options=tangent.jit_options,
         )
         shape = modal.modes[init.mode - 1].x.array
         rho = shape.reshape(-1, model.layout.block_size)[:, model.layout.rho]
@@ -103,18 +108,18 @@ def initial_state(
 
 def run_dynamic(
     scene: Scene,
-    model: FourFieldStatics,
+    model: RodModel,
     out_dir: str | Path | None,
     comm: MPI.Comm,
+    t_start: float,
+    clock: JitClock,
     progress: Callable[[int, int, float], None] | None = None,
-    clock: JitClock | None = None,
-) -> tuple[bool, dict, list[dict], dict]:
-    """Integrate from t = 0 to t_end; returns (converged, summary parts, history, files).
+) -> RunResult:
+    """Integrate from t = 0 to t_end; files are staged (nothing is lost when the run fails on
+    the way).
 
     ``progress(step, steps, t)`` is called after every step (the CLI draws a bar with it).
     """
-    from fenics_rods.runner import section_inertia  # the two composition-root modules
-
     an = scene.analysis
     domain = model.rod.mesh
     inertia = section_inertia(scene, domain)
@@ -136,7 +141,6 @@ def run_dynamic(
             fem.Constant(domain, default_scalar_type(c)) if c > 0 else None
             for c in scene.effects.damping
         )
-    t0 = time.perf_counter()
     if an.integrator == "energy":
         start = fem.Function(model.space)
         dt_c = fem.Constant(domain, default_scalar_type(an.dt))
@@ -151,6 +155,7 @@ def run_dynamic(
             model.bcs,
             scene.petsc_options,
             prescribe=model.prescribe if model.shaken else None,
+            jit_options=model.jit_options,
         )
     else:
         acceleration = fem.Function(model.space)
@@ -168,8 +173,8 @@ def run_dynamic(
             an.dt,
             model.solver_defaults | scene.petsc_options,
             prescribe=model.prescribe if model.shaken else None,
+            jit_options=model.jit_options,
         )
-    jit = time.perf_counter() - t0
     energies = _Energies(model, velocity, inertia)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
     writer = None
@@ -189,7 +194,7 @@ def run_dynamic(
         )
 
     record(0.0, 0)
-    rejected, stepping = 0, Stopwatch(clock or JitClock())
+    rejected, stepping = 0, Stopwatch(clock)
     try:
         for k in range(1, steps + 1 if ok else 1):
             try:
@@ -212,9 +217,7 @@ def run_dynamic(
     # relative to |E0|, or to the largest kinetic energy when E0 = 0 (a rod released from its
     # reference state, set moving by gravity: a swinging pendulum)
     scale = max(abs(e[0]), max(row["kinetic"] for row in history), 1e-300)
-    parts = {
-        "converged": ok,
-        "message": message,
+    summary = summary_head(scene, model, ok, message) | {
         "time": {
             "t_end": an.t_end,
             "dt": an.dt,
@@ -229,13 +232,17 @@ def run_dynamic(
             "max_relative_drift": float(np.max(np.abs(e - e[0])) / scale),
         },
         "newton_iterations": int(sum(row["newton_iterations"] for row in history)),
-        "wall_time_s": {"jit": clock.seconds if clock is not None else jit, "solve": solve},
-        "mpi_size": comm.size,
-        "versions": {"fenics_rods": __version__, "dolfinx": DOLFINX_VERSION},
+        "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve},
     }
-    files = {}
+    summary["model"]["inertia"] = scene.inertia
+    summary |= summary_tail(scene, comm)
+    files: dict[str, Path] = {}
     if stage is not None:
-        if comm.rank == 0:
-            io.write_history(stage.path("history.csv"), history)
-        files = {"stage": stage}
-    return ok, parts, history, files
+        timing = (t_start, clock)
+        files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing)
+    finish_times(summary, t_start, clock)
+    empty = StaticResult(ok, [], summary["newton_iterations"], 0, 0.0, 0.0)
+    return RunResult(ok, model, empty, summary, history, files)
+
+
+__all__ = ["initial_state", "run_dynamic"]

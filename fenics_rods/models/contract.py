@@ -1,4 +1,11 @@
-"""The small contract between a discretised model and the solvers (no principle, no scene)."""
+"""The small contracts between a discretised model and the solvers (no principle, no scene).
+
+Residuals and Jacobians are sums of forms (``residual_forms``, ``jacobian_forms``), the model's
+internal energy first (it sets the matrix sparsity), compiled term by term
+(fenics_rods.solvers.assembly). The residual is the first variation of the model's functional
+plus the virtual work of its loads, the Jacobian its exact linearisation; all are UFL forms in
+``u``.
+"""
 
 from __future__ import annotations
 
@@ -8,22 +15,19 @@ if TYPE_CHECKING:
     import ufl
     from dolfinx import fem
 
+    from fenics_rods.forms.kinetic import Inertia
+
 
 class StaticModel(Protocol):
-    """What a static solver needs of a model, whatever its variational principle.
-
-    The residual is the first variation of the model's functional (plus the virtual work of
-    non-potential loads), the Jacobian its exact linearisation; both are UFL forms in ``u``.
-    """
+    """What a static solver needs of a model, whatever its variational principle."""
 
     u: fem.Function
-    residual: ufl.Form
-    jacobian: ufl.Form
+    residual_forms: list[ufl.Form]
+    jacobian_forms: list[ufl.Form]
     bcs: list[fem.DirichletBC]
-    form_compiler_options: dict
     jit_options: dict
-    #: linear-algebra needs of the model's system, e.g. a pivoting LU for a saddle point;
-    #: they override the solver's defaults and are overridden by the user's options
+    #: linear-algebra needs of the model's system; they override the solver's defaults and
+    #: are overridden by the user's options
     solver_defaults: dict
 
     def set_load_factor(self, load_factor: float) -> None:
@@ -47,3 +51,30 @@ class StaticModel(Protocol):
 #       supports lifted (Newton's first step is then the tangent predictor) rather than applied.
 #   loaded: bool -- whether the load factor acts (loads or moving supports); if not, a state
 #       at round-off is accepted without factorising anything.
+
+
+class ModalModel(Protocol):
+    """What the modal and stability solvers need: the tangent, a mass or metric, the space."""
+
+    space: fem.FunctionSpace
+    jacobian_forms: list[ufl.Form]
+    bcs: list[fem.DirichletBC]
+    jit_options: dict
+
+    def mass_form(self, inertia: Inertia) -> ufl.Form: ...
+
+    def metric_form(self) -> ufl.Form: ...
+
+
+class DynamicModel(Protocol):
+    """What the time integrators need: the unknown, the supports and their motion."""
+
+    u: fem.Function
+    bcs: list[fem.DirichletBC]
+    jit_options: dict
+    solver_defaults: dict
+
+    def prescribe(self, *times: float) -> None: ...
+
+
+__all__ = ["DynamicModel", "ModalModel", "StaticModel"]

@@ -1,0 +1,105 @@
+"""The model a scene is solved with, in words and numbers (pure Python, no DOLFINx: the
+report of `fenics-rods check`, and each model's own describe())."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from fenics_rods.layout import Layout
+
+#: the fields of each principle's unknown, as reported
+FOUR_FIELD_FIELDS = ["r (cubic Hermite in arc length: nodal r and r' in P1)"]
+TWIST_FIELD = "psi (cubic Hermite in arc length: nodal psi and psi' in P1)"
+MIXED_FIELDS = [
+    "r (cubic Hermite in arc length: nodal r and r' in P1)",
+    "nodal section frames: e3 = d, e1 = the axis carrier a projected normal to d (P1, its "
+    "length and its part along d fixed by a gauge energy that vanishes at the solution), "
+    "e2 = d x e1",
+    "nodal twist rate k (P1); in a cell the frame is the no-drill rotation from its first "
+    "vertex turned by a cubic drill angle (Kirchhoff's constraint and psi' = Omega.E3 hold by "
+    "construction: eta and mu are not fields)",
+]
+
+
+def four_field(
+    elements: int,
+    psi_field: bool,
+    plane_normal: Sequence[float] | None,
+    dead_moment: bool,
+    closed: bool = False,
+) -> dict:
+    """Fields, DOFs and notes of the four-field principle's model."""
+    fields = list(FOUR_FIELD_FIELDS)
+    notes = []
+    if psi_field:
+        fields.append(TWIST_FIELD)
+    else:
+        notes.append("no torque, twist or torsion effect: psi is not a field (twist = 0)")
+    if plane_normal is not None:
+        why = (
+            "a dead moment is represented by the four-field principle only in its plane"
+            if dead_moment
+            else "out-of-plane motion is not called for (effects.planar = false solves in 3D)"
+        )
+        notes.append(
+            f"planar scene: solved in the plane normal to {np.round(plane_normal, 12).tolist()} "
+            f"with planar unknowns; {why}"
+        )
+    layout = Layout(3 if plane_normal is None else 2, psi_field)
+    vertices = elements if closed else elements + 1
+    return {
+        "principle": "four-field",
+        "fields": fields,
+        "dofs": vertices * layout.block_size,
+        "planar": plane_normal is not None,
+        "notes": notes,
+    }
+
+
+def mixed(elements: int, closed: bool = False) -> dict:
+    """Fields, DOFs and notes of the joint (mixed) principle's model."""
+    layout = Layout(3, with_psi=False, with_frame=True)
+    vertices = elements if closed else elements + 1
+    return {
+        "principle": "mixed",
+        "fields": list(MIXED_FIELDS),
+        "dofs": vertices * layout.block_size,
+        "planar": False,
+        "notes": [],
+    }
+
+
+def describe_scene(scene) -> dict:
+    """The model a scene asks for (for `fenics-rods check`; the solved model's describe()
+    gives the same with its actual DOF count)."""
+    closed = scene.rod.shape.kind == "ring"
+    if scene.principle == "mixed":
+        base = mixed(scene.rod.elements, closed)
+    else:
+        moment = any(ld.type == "moment" for ld in scene.loads + scene.initial.loads)
+        base = four_field(
+            scene.rod.elements, scene.torsion_active, scene.plane_normal, moment, closed
+        )
+    return base | {
+        "principle_reason": scene.principle_reason,
+        "elements": scene.rod.elements,
+        "axial_strain": scene.discretisation.axial,
+        "quadrature_degree": scene.discretisation.quadrature_degree,
+        "stability": stability(scene),
+    }
+
+
+def stability(scene) -> str:
+    """Whether and when the stability of the equilibrium is computed."""
+    when = scene.analysis.stability
+    if when == "off":
+        return 'not computed (analysis.stability = "off")'
+    if scene.analysis.type == "modal" and not scene.prestressed:
+        return "not computed: the modes are about the reference state"
+    what = "the final state" if when == "final" else "every accepted load step"
+    return f"computed for {what}: negative eigenvalues of the tangent stiffness (inertia)"
+
+
+__all__ = ["describe_scene", "four_field", "mixed", "stability"]

@@ -1,0 +1,213 @@
+"""The discretised four-field model of transversely isotropic rods (Section 5): the DOLFINx side
+of :mod:`fenics_rods.forms.four_field`, with the shared machinery of
+:class:`~fenics_rods.models.base.RodModel`."""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import default_scalar_type, fem
+
+from fenics_rods import kinematics, materials
+from fenics_rods.forms import four_field, kinetic, loads
+from fenics_rods.forms.axial import Quadrature
+from fenics_rods.layout import Layout
+from fenics_rods.meshes.interval import RodMesh
+from fenics_rods.models import description
+from fenics_rods.models.base import FORCES, LoadSpec, RodModel
+from fenics_rods.supports import Support
+
+
+class FourFieldModel(RodModel):
+    """Transversely isotropic rods by the four-field principle (r, psi), statics and motion.
+
+    Args:
+        rod: mesh, reference centreline and arc length.
+        EA, EI, GJ: stiffnesses (GJ only with ``psi_field``).
+        supports: the two end conditions.
+        load_specs: loads, scaled by the load factor.
+        psi_field: whether psi is a field (torsion effects asked for).
+        quadrature: integration rules and the axial treatment.
+        mass_per_length: rho A, for gravity loads.
+        plane_normal: if given, the rod is solved in the plane through its reference with this
+            normal, with planar unknowns (4 or 5 per vertex instead of 6 or 7).
+    """
+
+    principle = "four-field"
+
+    def __init__(
+        self,
+        rod: RodMesh,
+        EA: float,
+        EI: float,
+        GJ: float | None,
+        supports: list[Support],
+        load_specs: list[LoadSpec],
+        psi_field: bool,
+        quadrature: Quadrature,
+        mass_per_length: float | None = None,
+        plane_normal: np.ndarray | None = None,
+    ) -> None:
+        layout = Layout(3 if plane_normal is None else 2, psi_field)
+        super().__init__(
+            rod, layout, supports, load_specs, quadrature, mass_per_length, plane_normal
+        )
+        domain = rod.mesh
+        stiff = {
+            k: fem.Constant(domain, default_scalar_type(v)) for k, v in (("EA", EA), ("EI", EI))
+        }
+        gj = fem.Constant(domain, default_scalar_type(GJ)) if psi_field else None
+        self.section = materials.TransverselyIsotropic(stiff["EA"], stiff["EI"], gj)
+        self.energy_parts = four_field.energy_parts(self.line, self.section, domain, quadrature)
+        self.energy = four_field.stored_energy(self.line, self.section, domain, quadrature)
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        internal, tangent = four_field.internal_forms(
+            self.line,
+            lambda e: ufl.derivative(e, self.u, v),
+            self.section,
+            domain,
+            quadrature,
+            lambda e: ufl.derivative(e, self.u, du),
+        )
+        self.finish(internal, tangent)
+
+    def external_work_form(self, v: ufl.Argument) -> ufl.Form:
+        """Forces (RodModel), and the four-field moments: a dead end moment through
+        M.(d x delta d) (planar scenes), the psi-conjugate torque T delta psi at a point and
+        the distributed t delta psi (eq-ti-v)."""
+        work = super().external_work_form(v)
+        domain, dx, line, lam = self.rod.mesh, self.dx(), self.line, self.load_factor
+        dpsi = v[self.layout.psi] if self.psi_field else None
+        dr_s_nodal = ufl.derivative(line.r_s_nodal, self.u, v)
+        for spec in self.load_specs:
+            if spec.type in FORCES:
+                continue
+            value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
+            if spec.type == "moment":
+                w = loads.bending_moment_work(lam * value, line.r_s_nodal, dr_s_nodal)
+                work += self.at_point(spec, w)
+            elif spec.type == "torque":
+                work += self.at_point(spec, loads.torque_work(lam * value, dpsi))
+            elif spec.type == "distributed_torque":
+                work += loads.torque_work(lam * value, dpsi) * line.jacobian * dx
+            else:  # pragma: no cover - the scene validates load types
+                raise ValueError(f"unknown load type {spec.type!r}")
+        return work
+
+    def describe(self) -> dict:
+        """Principle, fields, DOFs and notes of this model."""
+        moment = any(s.type == "moment" for s in self.load_specs)
+        out = description.four_field(
+            self.rod.cell_count, self.psi_field, self.plane_normal, moment, self.rod.closed
+        )
+        return out | {"dofs": self.dofs}
+
+    # -- motion ------------------------------------------------------------------------
+    def kinetic_energy(self, velocity: fem.Function, inertia: kinetic.Inertia) -> ufl.Form:
+        """T = int k(r_dot, d_dot, psi_dot) dS for the nodal velocity field ``velocity``.
+
+        The rates are the linearisations of r, d = r'/|r'| and psi at the current state in the
+        direction of ``velocity`` (r_dot = Dr[w], d_dot = Dd[w], psi_dot = w_psi).
+        """
+        line = self.line
+        r_dot = ufl.derivative(line.r, self.u, velocity)
+        d_dot = ufl.derivative(kinematics.director(line.r_s), self.u, velocity)
+        psi_dot = ufl.derivative(line.psi, self.u, velocity) if self.psi_field else None
+        density = kinetic.kinetic_energy_density(inertia, r_dot, d_dot, psi_dot)
+        return density * line.jacobian * self.mass_dx()
+
+    def energy_step_forms(
+        self,
+        start: fem.Function,
+        velocity: fem.Function,
+        dt: fem.Constant,
+        inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant, fem.Constant] | None = None,
+    ) -> tuple[list[ufl.Form], list[ufl.Form]]:
+        """Residual and Jacobian sums of one energy-conserving step, in the midpoint unknowns.
+
+        With u_m = self.u the midpoint state, u_1 = 2 u_m - u_0 and v_1 = 4 (u_m - u_0)/dt -
+        v_0, the step is M (v_1 - v_0)/dt + DG(u_0, u_1) = F_ext(u_m): the discrete gradient
+        DG (fenics_rods.forms.four_field.discrete_gradient) makes the stored energy change
+        exact and the constant mass M makes the kinetic energy change exact, so their sum is
+        conserved to the Newton tolerance without loads; dead loads do work F.(r_1 - r_0).
+        Needs a constant mass: inertia "translational" (psi, if a field, is massless).
+        """
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        end = 2 * self.u - start
+        z = 4 * (self.u - start) / dt**2 - 2 * velocity / dt
+        dgrad = four_field.discrete_gradient(
+            self.line_of(start),
+            self.line_of(end),
+            self.line,
+            lambda e: ufl.derivative(e, self.u, v),
+            self.section,
+            self.rod.mesh,
+            self.quadrature,
+        )
+        step = self.inertia_form(z, v, inertia) + dgrad
+        if damping is not None:
+            # at the midpoint, with v_mid = (v_0 + v_1)/2 = 2 (u_m - u_0)/dt: the step then
+            # dissipates exactly the damping work, D(v_mid, v_mid) dt >= 0
+            rate = [(2 / dt, self.u), (-2 / dt, start)]
+            step = step + self.damping_work(rate, v, inertia, damping)
+        residuals = [step, -self.external_work]
+        return residuals, [ufl.derivative(form, self.u, du) for form in residuals]
+
+    # -- results -----------------------------------------------------------------------
+    def mode_expressions(self, mode: fem.Function) -> dict[str, ufl.core.expr.Expr]:
+        """Vertex fields of a mode shape: the displacement Dr[mode] and the twist."""
+        domain = self.rod.mesh
+        twist = mode[self.layout.psi] if self.psi_field else fem.Constant(domain, 0.0)
+        return {
+            "mode_displacement": ufl.derivative(self.line.r_nodal, self.u, mode),
+            "mode_twist": twist,
+        }
+
+    def output_expressions(self) -> dict[str, ufl.core.expr.Expr]:
+        """Fields for ParaView, exact at the vertices: position, displacement, director, twist."""
+        domain = self.rod.mesh
+        x = ufl.SpatialCoordinate(domain)  # the mesh vertices lie on the reference centreline
+        twist = self.u[self.layout.psi] if self.psi_field else fem.Constant(domain, 0.0)
+        return {
+            "position": self.line.r_nodal,
+            "displacement": self.line.r_nodal - x,
+            "director": kinematics.director(self.line.r_s_nodal),
+            "twist": twist,
+        }
+
+    def contact_moment(self) -> ufl.core.expr.Expr:
+        """m = EI d x d' + GJ psi' d: the bending moment EI kappa (kappa = d x d' = r' x r''/
+        |r'|^2, eq-ti-strains) and the psi-conjugate twisting moment (eq-ti-theo-1)."""
+        line = self.line
+        kappa = ufl.cross(line.r_s, line.r_ss) / ufl.dot(line.r_s, line.r_s)
+        moment = self.section.EI * kappa
+        if self.psi_field:
+            moment = moment + self.section.GJ * line.psi_s * kinematics.director(line.r_s)
+        return moment
+
+    def resultant_fields(self) -> dict[str, ufl.core.expr.Expr]:
+        """The constitutive resultants at a point: m, and with a twist field mu = GJ psi'
+        (the decoupled path of eq-mix-el-cons); eta and the frame are recovered after the
+        solve (:attr:`recovers_frame`)."""
+        out = {"moment": self.contact_moment()}
+        if self.psi_field:
+            out["mu"] = self.section.GJ * self.line.psi_s
+        return out
+
+    @property
+    def recovers_frame(self) -> bool:
+        """The section frame is not a field; with a twist field it is recovered from (r, psi)
+        (fenics_rods.recovery)."""
+        return self.psi_field
+
+    def picture_fields(self, nodal: dict) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """(twist to colour by, section axis for the stripe) at the gathered vertices."""
+        if not self.psi_field:
+            return None, None
+        from fenics_rods.recovery import recovered_axis
+
+        return nodal["psi"], recovered_axis(self.rod.curve, nodal)
+
+
+__all__ = ["FourFieldModel"]

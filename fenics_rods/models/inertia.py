@@ -1,0 +1,158 @@
+"""The forms of motion every principle's model shares, given its kinetic energy: the mass
+matrix, the metric of centreline displacements, the motion measures that name a mode, Rayleigh
+damping, the generalised-alpha residual and Jacobian, and the work of the dead forces.
+
+A mixin of :class:`fenics_rods.models.base.RodModel`: it uses the model's ``u``, ``space``,
+``line``, ``kinetic_energy``, ``residual_forms``, ``jacobian_forms`` and ``load_specs``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import default_scalar_type, fem
+
+from fenics_rods import kinematics
+from fenics_rods.forms import kinetic
+
+Expr = ufl.core.expr.Expr
+
+
+class InertiaForms:
+    """Forms of motion from the model's kinetic energy (module docstring)."""
+
+    def kinetic_energy(self, velocity: fem.Function, inertia: kinetic.Inertia) -> ufl.Form:
+        """T = int k dS for the nodal velocity field (a principle's model defines it)."""
+        raise NotImplementedError
+
+    def mass_dx(self) -> ufl.Measure:
+        """The mass integrand is a product of cubics: 4 Gauss points (degree 6) integrate it
+        exactly."""
+        return self.dx(max(6, self.quadrature.degree))
+
+    def mass_form(self, inertia: kinetic.Inertia) -> ufl.Form:
+        """The mass matrix: the second derivative of the kinetic energy in the velocity."""
+        w = fem.Function(self.space)
+        energy = self.kinetic_energy(w, inertia)
+        v, dw = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        return ufl.derivative(ufl.derivative(energy, w, v), w, dw)
+
+    def metric_form(self) -> ufl.Form:
+        """int Dr[w] . Dr[v] dS: the metric of centreline displacements (no density), for
+        the lowest eigenvalues of the stability check and the regularisation of Newton."""
+        w, v = ufl.TrialFunction(self.space), ufl.TestFunction(self.space)
+        line_w, line_v = self.line_of(w, linear=True), self.line_of(v, linear=True)
+        return ufl.dot(line_w.r, line_v.r) * self.line.jacobian * self.mass_dx()
+
+    def motion_measures(self, mode: fem.Function, inertia: kinetic.Inertia) -> dict[str, ufl.Form]:
+        """Mass-weighted squares of a mode's motion: along the tangent, across it, and twist.
+
+        axial = int A_rho (Dr.d)^2, bending = int A_rho |Dr - (Dr.d) d|^2 + i_perp |Dd|^2,
+        torsional = int i_par (D psi)^2 (spin inertia of a twist field only). They name a mode
+        by its motion, which stays meaningful in a pre-stressed state (where the geometric
+        stiffness makes strain-energy shares useless).
+        """
+        dx = self.mass_dx()
+        jac = self.line.jacobian
+        d = kinematics.director(self.line.r_s)
+        dr = ufl.derivative(self.line.r, self.u, mode)
+        along = ufl.dot(dr, d)
+        bending = inertia.rho_a * (ufl.dot(dr, dr) - along**2)
+        if inertia.kind != "translational":
+            dd = ufl.derivative(d, self.u, mode)
+            bending = bending + inertia.i_perp * ufl.dot(dd, dd)
+        out = {"axial": inertia.rho_a * along**2 * jac * dx, "bending": bending * jac * dx}
+        if inertia.kind == "rotary+spin" and self.psi_field:
+            psi = ufl.derivative(self.line.psi, self.u, mode)
+            out["torsional"] = inertia.i_par * psi**2 * jac * dx
+        return out
+
+    def inertia_form(self, z: Expr, v: ufl.Argument, inertia: kinetic.Inertia) -> ufl.Form:
+        """int A_rho Dr[z].Dr[v] (+ i_par Dpsi[z] Dpsi[v]): the constant mass of the energy
+        scheme and of mass-proportional damping."""
+        # the interpolant is affine in the nodal values (r = o + Q rho): Dr[z] = Q rho(z)
+        line_z, line_v = self.line_of(z, linear=True), self.line_of(v, linear=True)
+        form = inertia.rho_a * ufl.dot(line_z.r, line_v.r)
+        if inertia.kind == "rotary+spin" and self.psi_field:
+            form = form + inertia.i_par * line_z.psi * line_v.psi
+        return form * self.line.jacobian * self.mass_dx()
+
+    def damping_work(
+        self,
+        rate: list[tuple[Expr, fem.Function]],
+        v: ufl.Argument,
+        inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant | None, fem.Constant | None],
+    ) -> ufl.Form:
+        """Rayleigh damping a_M M[w](v) + b_K K(u)[w](v), K the stiffness at the state.
+
+        The rate w = sum c_i f_i is given as (c_i, f_i) pairs: ufl.derivative takes functions,
+        not expressions, as directions, and K(u)[w] is linear in w.
+        """
+        a_m, b_k = damping  # either may be None: only the terms asked for are assembled
+        form = 0
+        if a_m is not None:
+            form = a_m * self.inertia_form(sum(c * f for c, f in rate), v, inertia)
+        if b_k is not None:  # K(u)[w]: the internal residual (in v) linearised along w
+            internal = self.residual_forms[0]
+            form = form + b_k * sum(c * ufl.derivative(internal, self.u, f) for c, f in rate)
+        return form
+
+    def alpha_forms(
+        self,
+        velocity: fem.Function,
+        acceleration: fem.Function,
+        shifts: tuple[fem.Constant, fem.Constant],
+        inertia: kinetic.Inertia,
+        damping: tuple[fem.Constant, fem.Constant] | None = None,
+    ) -> tuple[list[ufl.Form], list[ufl.Form]]:
+        """Euler-Lagrange residual of L = T(u, u_dot) - V(u) and its TS Jacobian, as sums.
+
+        R = d/dt (dT/du_dot) - dT/du + dV/du - F_ext, with d/dt (dT/du_dot) = D_u p[u_dot] +
+        D_u_dot p[u_ddot], p = dT/du_dot: the gyroscopic terms of the rotary inertia come out
+        of ufl.derivative. Jacobian: dR/du + v_shift dR/du_dot + a_shift dR/du_ddot (PETSc TS),
+        the static part's own Jacobian reused (the model's internal forms first).
+        """
+        v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
+        energy = self.kinetic_energy(velocity, inertia)
+        momentum = ufl.derivative(energy, velocity, v)
+        inertial = (
+            ufl.derivative(momentum, self.u, velocity)
+            + ufl.derivative(momentum, velocity, acceleration)
+            - ufl.derivative(energy, self.u, v)
+        )
+        if damping is not None:
+            inertial = inertial + self.damping_work([(1.0, velocity)], v, inertia, damping)
+        v_shift, a_shift = shifts
+        inertial_jacobian = (
+            ufl.derivative(inertial, self.u, du)
+            + v_shift * ufl.derivative(inertial, velocity, du)
+            + a_shift * ufl.derivative(inertial, acceleration, du)
+        )
+        return (
+            [*self.residual_forms, inertial],
+            [*self.jacobian_forms, inertial_jacobian],
+        )
+
+    def work_of_dead_forces(self) -> ufl.Form:
+        """int f.(r - r0) + sum F.(r(end) - r0(end)): the work of the dead forces (at lambda)."""
+        domain = self.rod.mesh
+        dx = self.dx()
+        x = ufl.SpatialCoordinate(domain)
+        lam = self.load_factor
+        work = fem.Constant(domain, default_scalar_type(0.0)) * dx
+        for spec in self.load_specs:
+            if spec.type not in ("force", "distributed_force", "gravity"):
+                continue
+            value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
+            if spec.type == "force":
+                work += self.at_point(spec, lam * ufl.dot(value, self.line.r_nodal - x))
+                continue
+            if spec.type == "gravity":
+                value = fem.Constant(domain, default_scalar_type(self.mass_per_length)) * value
+            # the reference centreline is the straight mesh line: r0 = x at every point
+            work += lam * ufl.dot(value, self.line.r - x) * self.line.jacobian * dx
+        return work
+
+
+__all__ = ["InertiaForms"]

@@ -1,0 +1,47 @@
+"""run(): one scene, one dispatch on the analysis type, one result object."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from mpi4py import MPI
+
+from fenics_rods.jitclock import JitClock
+from fenics_rods.meshes.interval import Orientation
+from fenics_rods.runner.build import build_model
+from fenics_rods.runner.dynamic import run_dynamic
+from fenics_rods.runner.result import RunResult
+from fenics_rods.runner.static import run_static
+from fenics_rods.scene import Scene
+
+
+def run(
+    scene: Scene,
+    out_dir: str | Path | None = None,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+    orientation: Orientation = "forward",
+    progress: Callable[[int, int, float], None] | None = None,
+) -> RunResult:
+    """Solve a scene; write summary.json, history.csv, rod.xdmf and rod.png to out_dir.
+
+    Files are staged and moved into ``out_dir`` only when the run ends (converged or not), so
+    a run that fails on the way leaves ``out_dir`` untouched. ``summary.json["wall_time_s"]``
+    splits the wall time: ``jit`` is every form compilation (or cache load) wherever it
+    happens (:class:`fenics_rods.jitclock.JitClock`); ``solve``, ``modes`` and ``stability``
+    exclude it.
+    """
+    with JitClock() as clock:
+        t_start = time.perf_counter()
+        model = build_model(scene, comm, orientation)
+        build_time = time.perf_counter() - t_start
+        if scene.analysis.type == "dynamic":
+            result = run_dynamic(scene, model, out_dir, comm, t_start, clock, progress)
+        else:
+            result = run_static(scene, model, out_dir, comm, t_start, clock)
+    result.build_time = build_time
+    return result
+
+
+__all__ = ["run"]

@@ -1,0 +1,131 @@
+"""The modal part of a modal run: vibration modes about the solved (or reference) state, their
+classification, modes.csv and modes.xdmf."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from dolfinx import fem
+from mpi4py import MPI
+
+from fenics_rods import io
+from fenics_rods.models.base import RodModel
+from fenics_rods.runner.build import section_inertia
+from fenics_rods.scene import Scene
+from fenics_rods.solvers.modal import ModalResult, classify, mode_fractions, solve_modes
+
+log = logging.getLogger(__name__)
+
+#: a rigid-body mode: |omega^2| below this fraction of EI/(rho A L^4) (measured round-off:
+#: 5e-6; the lowest flexible mode of a free-free beam is ~500, of a ring ~1e4)
+RIGID = 1e-3
+#: above this many elements the modal round-off floor exceeds ~1e-7 (see modes)
+MODAL_ROUND_OFF_ELEMENTS = 256
+
+
+def modes(scene: Scene, model: RodModel, options: dict, summary: dict) -> ModalResult:
+    """Vibration modes about the solved state; adds ``modes`` and the inertia to the summary."""
+    inertia = section_inertia(scene, model.rod.mesh)
+    # the natural scale of the bending eigenvalues, EI/(rho A L^4)
+    stiffness = scene.rod.stiffness
+    bending = min(stiffness.EI, stiffness.EI2 or stiffness.EI)
+    scale = bending / (scene.rod.rhoA * model.rod.curve.length**4)
+    # an unloaded rod that may move rigidly (no supports, or one pin): K is singular (rigid
+    # modes at omega^2 = 0); shift-and-invert about a negative target keeps K - sigma M
+    # regular and still finds the lowest modes first
+    free = not scene.prestressed and (not model.bcs or scene.free_rotation)
+    modal = solve_modes(
+        model.jacobian_forms,
+        model.mass_form(inertia),
+        model.bcs,
+        model.space,
+        scene.analysis.modes,
+        {"st_" + k: v for k, v in model.solver_defaults.items() if k.startswith("mat_mumps")}
+        | options,
+        target=-scale if free else 0.0,
+        jit_options=model.jit_options,
+    )
+    placeholder = fem.Function(model.space)
+    measures = {
+        name: fem.form(m, jit_options=model.jit_options)
+        for name, m in model.motion_measures(placeholder, inertia).items()
+    }
+    shares = mode_fractions(modal.modes, placeholder, measures)
+    omega = modal.omega
+    rigid = np.abs(modal.omega_squared) < RIGID * scale if free else np.zeros(omega.size, bool)
+    omega = np.where(rigid, 0.0, omega)  # rigid-body modes: omega^2 is round-off, omega is 0
+    summary["model"]["inertia"] = scene.inertia
+    summary["modes"] = {
+        "about": "static state" if scene.prestressed else "reference state",
+        "omega": [None if np.isnan(w) else float(w) for w in omega],
+        "omega_squared": modal.omega_squared.tolist(),
+        "frequency_hz": [None if np.isnan(w) else float(w / (2 * np.pi)) for w in omega],
+        "kind": [
+            "rigid" if is_rigid else classify(share)
+            for is_rigid, share in zip(rigid, shares, strict=True)
+        ],
+        "motion_fractions": shares,
+        "symmetric_stiffness": modal.symmetric,
+    }
+    if free:
+        summary["modes"]["free"] = (
+            f"{'no supports' if not model.bcs else 'one pinned end'}: {int(rigid.sum())} of the "
+            f"{len(omega)} modes are rigid-body motions (omega ~ 0)"
+        )
+    if scene.rod.elements > MODAL_ROUND_OFF_ELEMENTS:
+        note = (
+            f"{scene.rod.elements} elements: the lowest frequencies carry a round-off error "
+            "of the factorised fourth-order stiffness that grows like N^4 (measured on a "
+            "clamped-free rod: 6e-8 at 256 elements, 1e-5 at 1024, 5e-3 at 16384), above the "
+            "discretisation error from about 128 elements; fewer elements are more accurate"
+        )
+        log.warning("modes: %s", note)
+        summary["modes"]["note"] = note
+    return modal
+
+
+class _Shapes:
+    """The output fields of a mode shape held in ``shape`` (for io.SeriesWriter)."""
+
+    def __init__(self, model: RodModel, shape: fem.Function) -> None:
+        self.model, self.shape = model, shape
+        self.jit_options = model.jit_options
+
+    def output_expressions(self) -> dict:
+        return self.model.mode_expressions(self.shape)
+
+
+def write_modes(
+    model: RodModel, modal: ModalResult, stage: io.StagedOutput, summary: dict, xdmf: bool
+) -> None:
+    """modes.csv (rank 0) and modes.xdmf: mode k at "time" k, scaled to unit displacement."""
+    comm = model.rod.comm
+    table = summary["modes"]
+    if comm.rank == 0:
+        rows = [
+            {"mode": i + 1, "omega": w, "frequency_hz": f, "kind": k}
+            | {f"motion_{n}": v for n, v in share.items()}
+            for i, (w, f, k, share) in enumerate(
+                zip(
+                    table["omega"],
+                    table["frequency_hz"],
+                    table["kind"],
+                    table["motion_fractions"],
+                    strict=True,
+                )
+            )
+        ]
+        io.write_history(stage.path("modes.csv"), rows)
+    if not xdmf:
+        return
+    shape = fem.Function(model.space, name="mode")
+    writer = io.SeriesWriter(_Shapes(model, shape), model.rod.mesh, stage.path("modes.xdmf"))
+    for i, mode in enumerate(modal.modes, start=1):
+        scale = comm.allreduce(np.max(np.abs(mode.x.array), initial=0.0), op=MPI.MAX) or 1.0
+        shape.x.array[:] = mode.x.array / scale
+        writer.write(float(i))
+    writer.close()
+
+
+__all__ = ["MODAL_ROUND_OFF_ELEMENTS", "RIGID", "modes", "write_modes"]

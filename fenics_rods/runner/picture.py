@@ -1,0 +1,72 @@
+"""rod.png: the solved rod as a tube (fenics_rods.render), drawn on rank 0 from the gathered
+vertices, with its supports, normal to the plane of a planar scene, gravity pointing down."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_rods import io
+from fenics_rods.models.base import RodModel
+from fenics_rods.scene import Scene
+
+log = logging.getLogger(__name__)
+
+
+def support_symbols(scene: Scene, nodal: dict) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(kind, point, tangent into the rod) of each supported end for the picture."""
+    out = []
+    for bc, k, sign in ((scene.bcs[0], 0, 1.0), (scene.bcs[1], -1, -1.0)):
+        if bc.type == "free":
+            continue
+        kind = "sliding" if bc.slide else bc.type
+        out.append((kind, nodal["r"][k], sign * nodal["d"][k]))
+    return out
+
+
+def render(model: RodModel, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
+    """PNG of the deformed rod (rank 0); a failed picture is a warning, not a failed run."""
+    nodal = io.gather_centreline(model, comm)
+    ok = False
+    if comm.rank == 0:
+        reference = model.rod.curve.position(nodal["S"])
+        twist, axis = model.picture_fields(nodal)
+        supports = support_symbols(scene, nodal)
+        if model.rod.closed:  # close the loop: the seam vertex again at S = L
+            nodal = {k: np.concatenate([v, v[:1]]) for k, v in nodal.items()}
+            reference = np.concatenate([reference, reference[:1]])
+            twist = None if twist is None else np.concatenate([twist, twist[:1]])
+            axis = None if axis is None else np.concatenate([axis, axis[:1]])
+        try:
+            from fenics_rods.render import render_rod
+            from fenics_rods.render_geometry import planar_normal
+
+            # a scene that stays in a plane is drawn normal to it (also the mixed principle's,
+            # solved in 3D: a deep arch seen obliquely hides its shape)
+            view = scene.plane_normal
+            if view is None:
+                view = planar_normal(np.vstack([nodal["r"], reference]))
+            gravity = [ld.value for ld in scene.loads if ld.type == "gravity"]
+            render_rod(
+                nodal["r"],
+                path,
+                reference=reference,
+                radius=scene.rod.radius,
+                twist=twist,
+                axis=axis,
+                title=f"{Path(scene.source).stem}: {model.principle} principle, "
+                f"{scene.analysis.type}",
+                view_normal=view,
+                supports=supports,
+                up=-np.asarray(gravity[0]) if gravity else None,
+            )
+            ok = True
+        except Exception as err:  # the results stand without the picture
+            log.warning("rod.png was not written: %s", err)
+    return bool(comm.bcast(ok, root=0))
+
+
+__all__ = ["render", "support_symbols"]

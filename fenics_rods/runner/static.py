@@ -1,0 +1,176 @@
+"""Static runs, and the static part of modal runs: load stepping, the stability of the states,
+resultants, the XDMF load series, history.csv, summary.json and the picture."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from mpi4py import MPI
+
+from fenics_rods import io
+from fenics_rods.errors import ConvergenceError
+from fenics_rods.jitclock import JitClock, Stopwatch
+from fenics_rods.models.base import RodModel
+from fenics_rods.resultants import Resultants
+from fenics_rods.runner.build import split_options, static_solver
+from fenics_rods.runner.files import commit_files
+from fenics_rods.runner.modal import modes, write_modes
+from fenics_rods.runner.result import (
+    RunResult,
+    finish_times,
+    summary_head,
+    summary_tail,
+    tip_row,
+)
+from fenics_rods.scene import Scene
+from fenics_rods.solvers.stability import StabilityCheck
+from fenics_rods.solvers.statics import StaticResult, StepRecord
+
+log = logging.getLogger(__name__)
+
+
+def run_static(
+    scene: Scene,
+    model: RodModel,
+    out_dir: str | Path | None,
+    comm: MPI.Comm,
+    t_start: float,
+    clock: JitClock,
+) -> RunResult:
+    """Solve a static (or modal) scene on its model; files are staged (nothing is lost when
+    the run fails on the way)."""
+    static_options, modal_options = split_options(scene.petsc_options)
+    # modes about the reference state: nothing to solve statically (and an unsupported rod's
+    # singular stiffness must never be factorised)
+    solver = (
+        static_solver(scene, model, static_options)
+        if scene.analysis.type == "static" or scene.prestressed
+        else None
+    )
+    stability = None
+    if solver is not None and scene.analysis.stability != "off":
+        stability = StabilityCheck(
+            model.jacobian_forms, model.metric_form(), model.bcs, 3, model.jit_options
+        )
+    step_stability: list[dict] = []
+    stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
+    resultants = Resultants(model) if scene.output.resultants else None
+    writer = None
+    if stage is not None and scene.output.xdmf:
+        extra = resultants.functions if resultants is not None else None
+        writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"), extra)
+        writer.write(0.0)
+
+    def observe() -> dict:
+        return {"tip": model.end_state("end")}
+
+    def on_step(rec: StepRecord) -> None:
+        if resultants is not None:
+            resultants.update()
+        if writer is not None:
+            writer.write(rec.load_factor)
+        if stability is not None and scene.analysis.stability == "steps":
+            step_stability.append(stability().as_dict())
+
+    solve_clock = Stopwatch(clock)
+    try:
+        if solver is None:
+            log.info("no loads and no moving supports: the modes are about the reference state")
+            result = StaticResult(True, [], 0, 0, 0.0, 0.0, "nothing to solve statically")
+        else:
+            result = solver.solve(
+                scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
+            )
+        solve_time = solve_clock.read()
+    except BaseException:
+        if writer is not None:
+            writer.close()
+        if stage is not None:
+            stage.discard()
+        raise
+    finally:
+        if solver is not None:
+            solver.destroy()
+    if writer is not None:
+        writer.close()
+    stability_clock = Stopwatch(clock)
+    final_stability = None
+    if stability is not None:
+        if result.converged:
+            final_stability = step_stability[-1] if step_stability else stability().as_dict()
+        stability.destroy()
+    stability_time = stability_clock.read()
+
+    history = [_history_row(i, rec, step_stability) for i, rec in enumerate(result.steps, 1)]
+    summary = summary_head(scene, model, result.converged, result.message) | {
+        "newton_iterations": result.newton_iterations,
+        "rejected_steps": result.rejected_steps,
+        "load_stepping": result.note or "as asked for",
+        "load_steps": [
+            {
+                "load_factor": r.load_factor,
+                "iterations": r.iterations,
+                "tip_position": r.observed["tip"]["position"],
+            }
+            for r in result.steps
+        ],
+        "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve_time},
+    }
+    summary |= summary_tail(scene, comm)
+    if stability is not None:
+        summary["wall_time_s"]["stability"] = stability_time
+    if final_stability is not None:
+        summary["stability"] = final_stability
+        _warn_if_unstable(final_stability)
+    if resultants is not None:
+        resultants.update()
+        summary["resultants"] = resultants.at_ends()
+    modal = None
+    converged = result.converged
+    if scene.analysis.type == "modal" and converged:
+        try:
+            modal = modes(scene, model, modal_options, summary)
+        except ConvergenceError as err:  # reported as not converged, results still written
+            converged = False
+            summary["converged"], summary["message"] = False, str(err)
+        else:
+            summary["wall_time_s"]["modes"] = modal.solve_time
+    files: dict[str, Path] = {}
+    if stage is not None:
+        extra: list[str] = []
+        if modal is not None:
+            write_modes(model, modal, stage, summary, scene.output.xdmf)
+            extra = ["modes.csv"] + (["modes.xdmf", "modes.h5"] if scene.output.xdmf else [])
+        timing = (t_start, clock)
+        files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing, extra)
+    finish_times(summary, t_start, clock)
+    return RunResult(converged, model, result, summary, history, files)
+
+
+def _history_row(step: int, rec: StepRecord, stabilities: list[dict]) -> dict:
+    row = tip_row(step, rec)
+    if stabilities:  # analysis.stability = "steps"
+        entry = stabilities[step - 1]
+        lowest = entry["lowest_eigenvalues"]
+        row |= {
+            "stable": entry["stable"],
+            "negative_eigenvalues": entry["negative_eigenvalues"],
+            "lowest_eigenvalue": lowest[0] if lowest else None,
+        }
+    return row
+
+
+def _warn_if_unstable(stability: dict) -> None:
+    if stability["stable"]:
+        return
+    count = stability["negative_eigenvalues"]
+    what = f"{count} unstable mode(s)" if count else "a neutral direction"
+    log.warning(
+        "the final state is an UNSTABLE equilibrium: the tangent stiffness has %s "
+        "(summary.json: stability)",
+        what,
+    )
+
+
+__all__ = ["run_static"]
