@@ -44,15 +44,12 @@ def released(elements: int, steps: int, dt: float, **analysis) -> dict:
             "load": [{"type": "force", "end": "end", "value": [0, 1, 1.5]}],
         },
     )
-    effects = {}
-    if inertia:
-        effects["inertia"] = inertia
+    effects = {"inertia": inertia or "translational"}  # i_perp, i_par only when asked for
     if inertia == "rotary+spin":
         effects["torsion"] = True
     if damping:
         effects["damping"] = damping
-    if effects:
-        data["effects"] = effects
+    data["effects"] = effects
     return data
 
 

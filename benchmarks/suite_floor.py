@@ -81,16 +81,11 @@ def matrix_structure(A) -> dict:
 
 def jacobian_structure(model, quadrature_points: int) -> dict:
     """Assemble a serial model's Jacobian at its current state and read its structure."""
-    from dolfinx import fem
-    from dolfinx.fem.petsc import assemble_matrix, create_matrix
+    from fenics_rods.solvers.assembly import FormSum
 
-    form = fem.form(
-        model.jacobian,
-        form_compiler_options=model.form_compiler_options,
-        jit_options=model.jit_options,
-    )
-    A = create_matrix(form)
-    assemble_matrix(A, form, bcs=model.bcs, diag=1.0)
+    jacobian = FormSum(model.jacobian_forms, model.jit_options)  # the solver's own kernels
+    A = jacobian.create_matrix()
+    jacobian.matrix(A, model.bcs, diag=1.0)
     A.assemble()
     structure = matrix_structure(A)
     A.destroy()

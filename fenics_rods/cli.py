@@ -189,10 +189,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_NOT_CONVERGED
     s = result.summary
     tip = s["tip"]["position"]
+    if "buckling" in s:
+        found = f"critical load factor {s['buckling']['critical_load_factor']:.10g}"
+    elif "newton_iterations" in s:
+        found = (
+            f"{s['newton_iterations']} Newton iterations, "
+            f"tip at ({tip[0]:.9g}, {tip[1]:.9g}, {tip[2]:.9g})"
+        )
+    else:
+        found = "no result"
     say(
         f"{'converged' if result.converged else 'NOT CONVERGED'}: {s['model']['principle']} "
-        f"principle, {s['model']['dofs']} DOFs, {s['newton_iterations']} Newton iterations, "
-        f"tip at ({tip[0]:.9g}, {tip[1]:.9g}, {tip[2]:.9g}); results in {out}/"
+        f"principle, {s['model']['dofs']} DOFs, {found}; results in {out}/"
     )
     if not result.converged:
         say(f"fenics-rods: {s['message']}", file=sys.stderr)

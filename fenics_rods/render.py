@@ -77,11 +77,18 @@ def _support_glyphs(
 ) -> list[tuple[Any, str]]:
     """The meshes of a support symbol at ``point`` (tangent: the rod's direction there, pointing
     into the rod): a clamp is a wall normal to the tangent behind the end, a pin a ball on a
-    cone, a sliding clamp a wall on a rail along the tangent."""
+    cone, a sliding clamp a wall on a rail along the tangent, a sliding pin a pin on one."""
     t = np.asarray(tangent, dtype=float)
     t = t / np.linalg.norm(t)
     p = np.asarray(point, dtype=float)
-    if kind == "pinned":
+
+    def rail() -> tuple[Any, str]:
+        shape = pv.Cylinder(
+            center=p, direction=t, radius=0.5 * tube_r, height=14 * tube_r, resolution=16
+        )
+        return shape, "black"
+
+    if kind in ("pinned", "sliding pin"):
         ball = pv.Sphere(radius=1.6 * tube_r, center=p, theta_resolution=24)
         cone = pv.Cone(
             center=p - 4.0 * tube_r * t,
@@ -90,7 +97,7 @@ def _support_glyphs(
             radius=3.0 * tube_r,
             resolution=24,
         )
-        return [(ball, "dimgray"), (cone, "silver")]
+        return [(ball, "dimgray"), (cone, "silver")] + ([rail()] if kind != "pinned" else [])
     # a plate normal to the tangent, behind the end
     wall = pv.Cylinder(
         center=p - 0.6 * tube_r * t,
@@ -99,13 +106,7 @@ def _support_glyphs(
         height=1.2 * tube_r,
         resolution=32,
     )
-    glyphs = [(wall, "dimgray")]
-    if kind == "sliding":
-        rail = pv.Cylinder(
-            center=p, direction=t, radius=0.5 * tube_r, height=14 * tube_r, resolution=16
-        )
-        glyphs.append((rail, "black"))
-    return glyphs
+    return [(wall, "dimgray")] + ([rail()] if kind == "sliding" else [])
 
 
 def render_rod(

@@ -173,6 +173,37 @@ CASES["hanging"] = (
 )
 
 
+# linear buckling of a clamped column with a sliding pin at its end
+CASES["buckling"] = (
+    cantilever(
+        32,
+        loads=[{"type": "force", "end": "end", "value": [-1.0, 0.0, 0.0]}],
+        bc=[
+            {"end": "start", "type": "clamped"},
+            {"end": "end", "type": "pinned", "slide": True},
+        ],
+        analysis={"type": "buckling", "modes": 3},
+    ),
+    "alternate",
+)
+
+
+# the clamped Greenhill rod turned past its critical rotation (mixed principle): the
+# critical point located on the path
+CASES["greenhill_critical"] = (
+    cantilever(
+        24,
+        GJ=0.7,
+        bc=[
+            {"end": "start", "type": "clamped"},
+            {"end": "end", "type": "clamped", "rotation": [15.4, 0.0, 0.0]},
+        ],
+        analysis={"load_steps": 12, "stability": "steps"},
+    ),
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -181,7 +212,9 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     out = {
         "converged": result.converged,
         "tip": result.summary["tip"],
-        "iterations": result.summary["newton_iterations"],
+        "iterations": result.summary.get("newton_iterations"),
+        "buckling": result.summary.get("buckling", {}).get("load_factors"),
+        "critical": [p["load_factor"] for p in result.summary.get("critical_points", [])],
         "vertices": None if nodal is None else nodal["r"].tolist(),
         "omega": result.summary.get("modes", {}).get("omega"),
         "resultants": result.summary.get("resultants"),

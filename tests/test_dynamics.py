@@ -17,11 +17,13 @@ T1 = 2 * math.pi / OMEGA1
 
 
 def released(elements: int, tip_load, steps: int, dt: float, EA: float = 1e4, **analysis) -> dict:
-    """A cantilever (EA L^2/EI = 1e4) released at rest from its static state under tip_load."""
+    """A cantilever (EA L^2/EI = 1e4) released at rest from its static state under tip_load,
+    with translational inertia (its i_perp is there for the tests that ask for "rotary")."""
     return cantilever(
         elements,
         EA=EA,
         rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4}},
+        effects={"inertia": "translational"},
         analysis={"type": "dynamic", "t_end": steps * dt, "dt": dt} | analysis,
         initial={"state": "static", "load": [{"type": "force", "end": "end", "value": tip_load}]},
     )
@@ -190,7 +192,9 @@ def test_mass_proportional_damping(integrator):
     T = E/2 on average), monotonically for the energy scheme."""
     a_m, periods = 0.2, 5
     data = released(16, [0.0, 1e-3, 0.0], 40 * periods, T1 / 40, integrator=integrator)
-    data["effects"] = {"damping": {"mass": a_m}}
+    data["effects"] = {"damping": {"mass": a_m}}  # alpha: inertia "auto" is rotary here
+    if integrator == "energy":
+        data["effects"]["inertia"] = "translational"
     summary, rows = history(data)
     total = np.array([r["total"] for r in rows])
     ratio = total[-1] / total[0]
@@ -229,3 +233,104 @@ def test_slowly_shaken_clamp_carries_the_rod(integrator):
     print(f"{integrator}: max |tip - clamp| / A = {np.max(np.abs(tip - base)) / A:.2e}")
     assert np.max(np.abs(tip - base)) < 0.01 * A
     assert np.max(np.abs(tip)) > 0.9 * A
+
+
+def test_given_inertia_is_never_dropped_silently():
+    """i_perp with inertia = "auto" and the energy step (which integrates the translational
+    kinetic energy only) is refused, naming the key; "translational" leaves it out knowingly
+    and "alpha" includes it (the resolved inertia is reported)."""
+    from fenics_rods.errors import SceneError
+
+    data = released(8, [0.0, 0.1, 0.0], 10, 0.01)
+    data["effects"] = {}
+    with pytest.raises(SceneError, match="would leave it out") as err:
+        parse_scene(data)
+    assert err.value.key == "rod.inertia.i_perp"
+    data["effects"] = {"inertia": "translational"}
+    assert parse_scene(data).inertia == "translational"
+    data["effects"] = {}
+    data["analysis"]["integrator"] = "alpha"
+    assert parse_scene(data).inertia == "rotary"
+
+
+@pytest.mark.parametrize(
+    ("inertia", "principle", "refused"),
+    [
+        ("translational", "four-field", True),
+        ("rotary", "four-field", True),
+        ("rotary+spin", "four-field", False),
+        ("rotary", "mixed", True),
+    ],
+)
+def test_a_loaded_twist_without_inertia_is_refused(inertia, principle, refused):
+    """A torque in a dynamic run loads the twist psi; without its inertia the time step
+    extrapolates a massless field (psi flipped between 0 and 2 psi* from step to step and
+    the reported energy drift was 77 while the run said converged): refused unless the spin
+    inertia is there (four-field "rotary+spin")."""
+    from fenics_rods.errors import SceneError
+
+    data = released(8, [0.0, 0.1, 0.0], 10, 0.01, integrator="alpha", principle=principle)
+    data["rod"]["inertia"]["i_par"] = 2e-4
+    data["rod"]["stiffness"]["GJ"] = 0.7
+    data["load"] = [{"type": "torque", "end": "end", "value": 0.5}]
+    data["effects"] = {"inertia": inertia, "torsion": True}
+    if refused:
+        with pytest.raises(SceneError, match="loads the twist") as err:
+            parse_scene(data)
+        assert err.value.key == "effects.inertia"
+    else:
+        assert parse_scene(data).inertia == "rotary+spin"
+
+
+def test_mixed_distributed_torque_without_a_clamp_is_refused():
+    """The mixed principle measures a distributed torque's twist from a clamped end; a rod
+    without a clamp (pinned-pinned, or pinned and free in a dynamic run) is refused with a
+    reason naming the supports, never given a lever arm from a clamp it does not have."""
+    from fenics_rods.errors import SceneError
+
+    data = cantilever(
+        8,
+        GJ=0.7,
+        loads=[{"type": "distributed_torque", "value": 0.3}],
+        analysis={"principle": "mixed"},
+    )
+    for bcs in (
+        [{"end": "start", "type": "pinned"}, {"end": "end", "type": "pinned"}],
+        [{"end": "start", "type": "pinned"}],
+    ):
+        data["bc"] = bcs
+        with pytest.raises(SceneError, match="clamp an end") as err:
+            parse_scene(data)
+        assert err.value.key == "bc"
+
+
+def test_torque_work_is_in_the_energy_balance():
+    """A clamped rod with the spin inertia (four-field "rotary+spin") suddenly loaded by an
+    end torque T = 0.5: the torsional motion is linear and generalised-alpha with
+    rho_inf = 1 conserves its energy, so E + T psi(L) balances to 1e-8 only with the torque's
+    work in it (the balance used to leave it out); psi oscillates about T L/GJ between 0
+    and 2 T L/GJ, smoothly, without a step-to-step flip."""
+    data = cantilever(
+        16,
+        GJ=0.7,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4, "i_par": 2e-4}},
+        loads=[{"type": "torque", "end": "end", "value": 0.5}],
+        effects={"inertia": "rotary+spin"},
+        analysis={
+            "type": "dynamic",
+            "t_end": 0.3,
+            "dt": 0.005,
+            "integrator": "alpha",
+            "rho_inf": 1.0,
+        },
+    )
+    summary, rows = history(data)
+    assert summary["energy"]["balance"].startswith("complete")
+    assert summary["energy"]["max_relative_drift"] < 1e-8
+    twist = np.array([r["tip_twist"] for r in rows])
+    static = 0.5 / 0.7
+    assert twist.max() > 1.5 * static  # it swings past the static twist
+    assert twist.max() < 2.05 * static and twist.min() > -0.05 * static
+    # smooth in time: second differences ~ (omega dt)^2 x amplitude = 0.2 static here, a
+    # flip between 0 and 2 psi* would give 4 static
+    assert np.abs(np.diff(twist, 2)).max() < 0.5 * static

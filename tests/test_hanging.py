@@ -184,7 +184,7 @@ def test_greenhill_with_tension_through_a_sliding_clamp() -> None:
     [
         ({"direction": [0.0, 1.0, 0.0]}, "bc[1].direction", "must not turn"),
         ({"rotation": [0.0, 1.0, 0.0]}, "bc[1].rotation", "only about its axis"),
-        ({"type": "pinned"}, "bc[1].slide", 'only a "clamped" end'),
+        ({"type": "free"}, "bc[1].slide", 'only a "clamped" or "pinned" end'),
     ],
 )
 def test_sliding_clamp_is_refused_where_its_axis_is_not_held(change, key, words) -> None:

@@ -45,6 +45,11 @@ def test_two_ranks_match_serial(parallel, name):
             serial["stability"]["lowest_eigenvalues"],
             rtol=1e-6,
         )
+    if serial["buckling"] is not None:  # linear buckling: the critical load factors
+        assert np.allclose(par["buckling"], serial["buckling"], rtol=1e-10, atol=0)
+    # critical points located on the path: both bracket their root to 1e-10 relative
+    assert np.allclose(par["critical"], serial["critical"], rtol=1e-9, atol=0)
+    assert len(par["critical"]) == len(serial["critical"])
     if serial["tip_history"] is not None:  # 100 time steps
         assert np.allclose(par["tip_history"], serial["tip_history"], rtol=0, atol=1e-9)
     if serial["resultants"] is not None:  # n, m (mu, eta; e1, e2) at both ends

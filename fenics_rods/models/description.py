@@ -94,6 +94,8 @@ def describe_scene(scene) -> dict:
 def stability(scene) -> str:
     """Whether and when the stability of the equilibrium is computed."""
     when = scene.analysis.stability
+    if scene.analysis.type == "buckling":
+        return "not computed: a buckling analysis gives the critical load factors themselves"
     if when == "off":
         return 'not computed (analysis.stability = "off")'
     if scene.analysis.type == "modal" and not scene.prestressed:

@@ -94,6 +94,23 @@ class FourFieldModel(RodModel):
                 raise ValueError(f"unknown load type {spec.type!r}")
         return work
 
+    def work_of_dead_forces(self) -> ufl.Form:
+        """The work of the dead forces (RodModel) and of the psi-conjugate torques, the
+        potential of eq-ti-v's torque terms: T psi(point) and int t psi dS (at lambda)."""
+        work = super().work_of_dead_forces()
+        if not self.psi_field:
+            return work
+        domain, lam, psi = self.rod.mesh, self.load_factor, self.u[self.layout.psi]
+        for spec in self.load_specs:
+            if spec.type not in ("torque", "distributed_torque"):
+                continue
+            value = fem.Constant(domain, default_scalar_type(spec.value))
+            if spec.type == "torque":
+                work += self.at_point(spec, lam * value * psi)
+            else:
+                work += lam * value * psi * self.line.jacobian * self.dx()
+        return work
+
     def describe(self) -> dict:
         """Principle, fields, DOFs and notes of this model."""
         moment = any(s.type == "moment" for s in self.load_specs)

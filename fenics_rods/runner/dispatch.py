@@ -10,6 +10,7 @@ from mpi4py import MPI
 
 from fenics_rods.jitclock import JitClock
 from fenics_rods.meshes.interval import Orientation
+from fenics_rods.runner.buckling import run_buckling
 from fenics_rods.runner.build import build_model
 from fenics_rods.runner.dynamic import run_dynamic
 from fenics_rods.runner.result import RunResult
@@ -38,6 +39,8 @@ def run(
         build_time = time.perf_counter() - t_start
         if scene.analysis.type == "dynamic":
             result = run_dynamic(scene, model, out_dir, comm, t_start, clock, progress)
+        elif scene.analysis.type == "buckling":
+            result = run_buckling(scene, model, out_dir, comm, t_start, clock)
         else:
             result = run_static(scene, model, out_dir, comm, t_start, clock)
     result.build_time = build_time

@@ -186,11 +186,13 @@ def run_dynamic(
     history: list[dict] = []
 
     def record(t: float, its: int) -> None:
-        tip = model.end_state("end")["position"]
+        state = model.end_state("end")
+        tip = state["position"]
         history.append(
             {"t": t}
             | energies()
-            | {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2], "newton_iterations": its}
+            | {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2], "tip_twist": state["twist"]}
+            | {"newton_iterations": its}
         )
 
     record(0.0, 0)
@@ -213,6 +215,9 @@ def run_dynamic(
         if writer is not None:
             writer.close()
     solve = stepping.read()  # the stepping without the forms it compiled on the way
+    # dead moments have no potential in 3D (and the plane's angle potential is left out): the
+    # balance E + W is then incomplete, and its drift is not reported as if it were one
+    unbalanced = sorted({ld.type for ld in scene.loads if ld.type == "moment"})
     e = np.array([row["total"] for row in history])
     # relative to |E0|, or to the largest kinetic energy when E0 = 0 (a rod released from its
     # reference state, set moving by gravity: a swinging pendulum)
@@ -229,8 +234,13 @@ def run_dynamic(
         "energy": {
             "initial": float(e[0]),
             "final": float(e[-1]),
-            "max_relative_drift": float(np.max(np.abs(e - e[0])) / scale),
-        },
+            "max_relative_drift": None if unbalanced else float(np.max(np.abs(e - e[0])) / scale),
+        }
+        | (
+            {"balance": f"incomplete: the work of {', '.join(unbalanced)} loads is not in it"}
+            if unbalanced
+            else {"balance": "complete: the work of every load is in it"}
+        ),
         "newton_iterations": int(sum(row["newton_iterations"] for row in history)),
         "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve},
     }

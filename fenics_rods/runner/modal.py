@@ -4,6 +4,7 @@ classification, modes.csv and modes.xdmf."""
 from __future__ import annotations
 
 import logging
+from pathlib import Path
 
 import numpy as np
 from dolfinx import fem
@@ -117,15 +118,21 @@ def write_modes(
             )
         ]
         io.write_history(stage.path("modes.csv"), rows)
-    if not xdmf:
-        return
+    if xdmf:
+        write_shapes(model, modal.modes, stage.path("modes.xdmf"))
+
+
+def write_shapes(model: RodModel, shapes: list[fem.Function], path: Path) -> None:
+    """An XDMF series of mode shapes: shape k at "time" k, scaled to a largest nodal value
+    of 1 (vibration or buckling modes)."""
+    comm = model.rod.comm
     shape = fem.Function(model.space, name="mode")
-    writer = io.SeriesWriter(_Shapes(model, shape), model.rod.mesh, stage.path("modes.xdmf"))
-    for i, mode in enumerate(modal.modes, start=1):
+    writer = io.SeriesWriter(_Shapes(model, shape), model.rod.mesh, path)
+    for i, mode in enumerate(shapes, start=1):
         scale = comm.allreduce(np.max(np.abs(mode.x.array), initial=0.0), op=MPI.MAX) or 1.0
         shape.x.array[:] = mode.x.array / scale
         writer.write(float(i))
     writer.close()
 
 
-__all__ = ["MODAL_ROUND_OFF_ELEMENTS", "RIGID", "modes", "write_modes"]
+__all__ = ["MODAL_ROUND_OFF_ELEMENTS", "RIGID", "modes", "write_modes", "write_shapes"]

@@ -16,14 +16,24 @@ from fenics_rods.scene import Scene
 log = logging.getLogger(__name__)
 
 
-def support_symbols(scene: Scene, nodal: dict) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(kind, point, tangent into the rod) of each supported end for the picture."""
+def support_symbols(
+    scene: Scene, nodal: dict, reference: np.ndarray
+) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(kind, point, direction into the rod) of each supported end for the picture: a clamp
+    along the rod's tangent there, a sliding support along the axis it slides on (the
+    reference's), a pin's cone along the reference too (a pin does not turn with the rod)."""
     out = []
     for bc, k, sign in ((scene.bcs[0], 0, 1.0), (scene.bcs[1], -1, -1.0)):
         if bc.type == "free":
             continue
-        kind = "sliding" if bc.slide else bc.type
-        out.append((kind, nodal["r"][k], sign * nodal["d"][k]))
+        kind = {("clamped", True): "sliding", ("pinned", True): "sliding pin"}.get(
+            (bc.type, bc.slide), bc.type
+        )
+        if bc.type == "clamped" and not bc.slide:
+            direction = sign * nodal["d"][k]
+        else:
+            direction = reference[1 if k == 0 else -2] - reference[k]  # into the rod
+        out.append((kind, nodal["r"][k], direction))
     return out
 
 
@@ -34,7 +44,7 @@ def render(model: RodModel, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
     if comm.rank == 0:
         reference = model.rod.curve.position(nodal["S"])
         twist, axis = model.picture_fields(nodal)
-        supports = support_symbols(scene, nodal)
+        supports = support_symbols(scene, nodal, reference)
         if model.rod.closed:  # close the loop: the seam vertex again at S = L
             nodal = {k: np.concatenate([v, v[:1]]) for k, v in nodal.items()}
             reference = np.concatenate([reference, reference[:1]])

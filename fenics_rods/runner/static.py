@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+from dolfinx import fem
 from mpi4py import MPI
 
 from fenics_rods import io
@@ -15,7 +16,7 @@ from fenics_rods.models.base import RodModel
 from fenics_rods.resultants import Resultants
 from fenics_rods.runner.build import split_options, static_solver
 from fenics_rods.runner.files import commit_files
-from fenics_rods.runner.modal import modes, write_modes
+from fenics_rods.runner.modal import modes, write_modes, write_shapes
 from fenics_rods.runner.result import (
     RunResult,
     finish_times,
@@ -24,6 +25,7 @@ from fenics_rods.runner.result import (
     tip_row,
 )
 from fenics_rods.scene import Scene
+from fenics_rods.solvers.critical import Bracket, CriticalPoint, locate
 from fenics_rods.solvers.stability import StabilityCheck
 from fenics_rods.solvers.statics import StaticResult, StepRecord
 
@@ -58,12 +60,15 @@ def run_static(
     resultants = Resultants(model) if scene.output.resultants else None
     writer = None
     if stage is not None and scene.output.xdmf:
-        extra = resultants.functions if resultants is not None else None
-        writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"), extra)
+        fields = resultants.functions if resultants is not None else None
+        writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"), fields)
         writer.write(0.0)
 
     def observe() -> dict:
         return {"tip": model.end_state("end")}
+
+    # the states on either side of the first change of the negative-eigenvalue count
+    sides: list[Bracket] = []
 
     def on_step(rec: StepRecord) -> None:
         if resultants is not None:
@@ -71,17 +76,38 @@ def run_static(
         if writer is not None:
             writer.write(rec.load_factor)
         if stability is not None and scene.analysis.stability == "steps":
-            step_stability.append(stability().as_dict())
+            entry = stability()
+            step_stability.append(entry.as_dict())
+            if entry.lowest_eigenvalues and len(sides) < 2:
+                here = Bracket(
+                    rec.load_factor,
+                    model.u.x.array.copy(),
+                    entry.lowest_eigenvalues[0],
+                    entry.negative_eigenvalues,
+                )
+                if not sides or sides[-1].negative == here.negative:
+                    sides[:] = [here]
+                elif sides[-1].negative == 0:  # the first critical point is bracketed
+                    sides.append(here)
 
     solve_clock = Stopwatch(clock)
+    critical = None
     try:
         if solver is None:
             log.info("no loads and no moving supports: the modes are about the reference state")
             result = StaticResult(True, [], 0, 0, 0.0, 0.0, "nothing to solve statically")
         else:
+            if stability is not None and scene.analysis.stability == "steps":
+                start = stability()  # the reference: one side of a crossing in step 1
+                if start.stable and start.lowest_eigenvalues:
+                    sides.append(
+                        Bracket(0.0, model.u.x.array.copy(), start.lowest_eigenvalues[0], 0)
+                    )
             result = solver.solve(
                 scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
             )
+            if len(sides) == 2:
+                critical = _locate(solver, stability, sides, observe)
         solve_time = solve_clock.read()
     except BaseException:
         if writer is not None:
@@ -123,6 +149,14 @@ def run_static(
     if final_stability is not None:
         summary["stability"] = final_stability
         _warn_if_unstable(final_stability)
+    if len(sides) == 2:
+        summary["critical_points"] = [critical.as_dict()] if critical is not None else []
+        if critical is None:
+            summary["critical_points_note"] = (
+                "the negative-eigenvalue count changed between load factors "
+                f"{sides[0].load_factor:.6g} and {sides[1].load_factor:.6g}, but the point "
+                "could not be located (a trial state did not converge)"
+            )
     if resultants is not None:
         resultants.update()
         summary["resultants"] = resultants.at_ends()
@@ -142,10 +176,31 @@ def run_static(
         if modal is not None:
             write_modes(model, modal, stage, summary, scene.output.xdmf)
             extra = ["modes.csv"] + (["modes.xdmf", "modes.h5"] if scene.output.xdmf else [])
+        if critical is not None and critical.mode is not None and scene.output.xdmf:
+            shape = fem.Function(model.space)
+            shape.x.petsc_vec.array[:] = critical.mode
+            shape.x.scatter_forward()
+            write_shapes(model, [shape], stage.path("critical_modes.xdmf"))
+            extra += ["critical_modes.xdmf", "critical_modes.h5"]
         timing = (t_start, clock)
         files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing, extra)
     finish_times(summary, t_start, clock)
     return RunResult(converged, model, result, summary, history, files)
+
+
+def _locate(solver, stability, sides: list[Bracket], observe) -> CriticalPoint | None:
+    """Locate the first critical point, then put the model back at the path's end."""
+    final = solver.model.u.x.array.copy()
+    lam = float(solver.model.load_factor.value)
+    try:
+        return locate(solver, stability, sides[0], sides[1], observe)
+    finally:
+        solver.model.u.x.array[:] = final
+        solver.model.u.x.scatter_forward()
+        solver.model.set_load_factor(lam)
+        accept = getattr(solver.model, "accept_state", None)
+        if accept is not None:
+            accept()
 
 
 def _history_row(step: int, rec: StepRecord, stabilities: list[dict]) -> dict:

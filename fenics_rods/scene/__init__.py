@@ -10,8 +10,10 @@ from types import MappingProxyType
 from typing import Any
 
 from fenics_rods.errors import SceneError
+from fenics_rods.scene.analysis_table import parse_analysis
 from fenics_rods.scene.checks import (
     allows_rigid_motion,
+    check_buckling,
     check_inertia,
     check_mass,
     check_planar_effect,
@@ -22,6 +24,7 @@ from fenics_rods.scene.checks import (
     free_modal,
 )
 from fenics_rods.scene.derived import resolve_inertia, resolve_plane_normal
+from fenics_rods.scene.motion import check_motion
 from fenics_rods.scene.principle import choose_principle
 from fenics_rods.scene.problem import Scene
 from fenics_rods.scene.reference import check_reference, parse_reference
@@ -40,7 +43,6 @@ from fenics_rods.scene.schema import (
 )
 from fenics_rods.scene.tables import (
     TOP_KEYS,
-    parse_analysis,
     parse_bcs,
     parse_discretisation,
     parse_effects,
@@ -164,6 +166,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         check_supports(bcs, torsion, rigid_motion_allowed=allows_rigid_motion(analysis, initial))
     check_mass(rod, every_load)
     check_slide(rod, bcs)
+    check_buckling(bcs, loads, analysis)
     if principle == "four-field":
         check_planar_effect(rod, bcs, every_load, effects)
     check_inertia(rod, effects, analysis, torsion)
@@ -186,6 +189,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         plane_normal=resolve_plane_normal(rod, bcs, every_load, effects, analysis, principle),
         inertia=resolve_inertia(rod, effects, analysis, principle, torsion),
     )
+    check_motion(rod, bcs, every_load, effects, analysis, principle, scene.inertia)
     if reference is not None:
         check_reference(reference, scene)
     return scene

@@ -38,7 +38,7 @@ PLANAR_MESSAGE = (
 # --------------------------------------------------------------------------- physics checks
 
 
-def _torsion_demand(loads: Sequence[Load], bcs: Sequence[BC]) -> str | None:
+def torsion_demand(loads: Sequence[Load], bcs: Sequence[BC]) -> str | None:
     """Describe the first input that needs the twist field, or None if nothing does."""
     for k, load in enumerate(loads):
         if load.type in TORSION_LOADS:
@@ -51,7 +51,7 @@ def _torsion_demand(loads: Sequence[Load], bcs: Sequence[BC]) -> str | None:
 
 def check_torsion(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects) -> bool:
     """Resolve effects.torsion against the loads and supports; return whether it is active."""
-    demand = _torsion_demand(loads, bcs)
+    demand = torsion_demand(loads, bcs)
     if effects.torsion is False:
         if demand is not None:
             raise SceneError(
@@ -120,8 +120,9 @@ def check_supports(bcs: tuple[BC, BC], torsion: bool, rigid_motion_allowed: bool
 
 
 def check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
-    """A sliding clamp: on a straight rod (its axis is the rod's direction), turned only about
-    that axis, with the other end holding the rod's axial position (clamped or pinned)."""
+    """A sliding clamp or pin: on a straight rod (its axis is the rod's direction), a clamp
+    turned only about that axis, with the other end holding the rod's axial position
+    (clamped or pinned)."""
     sliding = [k for k, bc in enumerate(bcs) if bc.slide]
     if not sliding:
         return
@@ -129,7 +130,7 @@ def check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
     if rod.shape.kind != "straight":
         raise SceneError(
             f"bc[{k}].slide",
-            "a sliding clamp slides along the axis of a straight rod; rod.shape is "
+            "a sliding support slides along the axis of a straight rod; rod.shape is "
             f'"{rod.shape.kind}"',
         )
     other = bcs[1 - k]
@@ -146,6 +147,40 @@ def check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
             f"a sliding clamp may turn only about its axis {show(rod.direction)}: the "
             f"rotation vector must be parallel to it, got {show(rotation)}",
         )
+
+
+def check_buckling(bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis) -> None:
+    """Linear buckling needs something that loads the reference and supports that hold it
+    unloaded (its stiffness there is factorised)."""
+    if analysis.type != "buckling":
+        return
+    moving = any(
+        bc.position is not None or bc.direction is not None or bool(bc.twist) or bc.rotation
+        for bc in bcs
+    )
+    if not loads and not moving:
+        raise SceneError(
+            "analysis.type",
+            '"buckling" finds the load factors at which the scene\'s loads buckle the rod: '
+            "give a [[load]] or a support target (position, twist, rotation)",
+        )
+    if sorted(bc.type for bc in bcs) == ["free", "pinned"]:
+        raise SceneError(
+            "bc",
+            '"buckling" needs supports that hold the unloaded rod (a clamp, or two pins): '
+            "a rod pinned at one end swings freely about the pin",
+        )
+    for k, bc in enumerate(bcs):
+        for key in ("direction", "twist", "rotation"):
+            if getattr(bc, key):
+                raise SceneError(
+                    f"bc[{k}].{key}",
+                    "linear buckling is about the reference state, and a prescribed end "
+                    "rotation turns it by a finite angle (the tangent's derivative in the "
+                    "load factor is then that of the rotation, not of a stress): use "
+                    'analysis.type = "static" with stability = "steps", which locates the '
+                    "critical rotation on the path (summary.json: critical_points)",
+                )
 
 
 def check_mass(rod: Rod, loads: Sequence[Load]) -> None:
@@ -189,7 +224,7 @@ def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool)
     """Damping, mass and the rotary inertias a modal or dynamic analysis asks for."""
     if effects.damping is not None and analysis.type != "dynamic":
         raise SceneError("effects.damping", 'is used only with analysis.type = "dynamic"')
-    if analysis.type == "static":
+    if analysis.type in ("static", "buckling"):
         return
     if (
         analysis.type == "dynamic"

@@ -37,9 +37,9 @@ def resolve_plane_normal(
     if effects.planar is False or principle == "mixed":
         return None
     has_moment = any(ld.type == "moment" for ld in loads)
-    moving = analysis.type in ("modal", "dynamic")
+    moving = analysis.type in ("modal", "dynamic", "buckling")
     if moving and effects.planar == "auto" and not has_moment:
-        return None  # vibration modes and motions are three-dimensional
+        return None  # vibration and buckling modes and motions are three-dimensional
     return scene_plane(rod, bcs, loads)
 
 
@@ -51,7 +51,7 @@ def resolve_inertia(
     auto: "rotary+spin" with a twist field and rod.inertia.i_par, else "rotary" with
     i_perp, else "translational" (and "translational" for the "energy" integrator).
     """
-    if analysis.type == "static":
+    if analysis.type in ("static", "buckling"):
         return None
     if effects.inertia != "auto":
         return effects.inertia

@@ -146,6 +146,8 @@ class Scene:
                     "motion": None
                     if bc.motion is None
                     else {"amplitude": list(bc.motion[0]), "frequency": bc.motion[1]},
+                    "rotation": listed(bc.rotation),
+                    "slide": bc.slide,
                 }
                 for bc in self.bcs
             ],
@@ -167,7 +169,11 @@ class Scene:
                 "load_steps": self.analysis.load_steps,
                 "max_step_cuts": self.analysis.max_step_cuts,
             }
-            | ({"modes": self.analysis.modes} if self.analysis.type == "modal" else {}),
+            | (
+                {"modes": self.analysis.modes}
+                if self.analysis.type in ("modal", "buckling")
+                else {}
+            ),
             "discretisation": {
                 "axial": self.discretisation.axial,
                 "quadrature_degree": self.discretisation.quadrature_degree,

@@ -7,7 +7,6 @@ import re
 
 from fenics_rods.errors import SceneError
 from fenics_rods.scene.schema import (
-    ANALYSES,
     AXIAL,
     BC,
     BC_TYPES,
@@ -15,14 +14,10 @@ from fenics_rods.scene.schema import (
     ENDS,
     INERTIA,
     INITIAL_STATES,
-    INTEGRATORS,
     LOAD_TYPES,
     POINT_LOADS,
-    PRINCIPLES,
     QUADRATURE_DEGREES,
-    STABILITY,
     VECTOR_LOADS,
-    Analysis,
     Discretisation,
     Effects,
     Initial,
@@ -70,24 +65,11 @@ _BC_TARGETS = {
     "twist": (("clamped",), "has a prescribed twist"),
     "rotation": (("clamped",), "has a prescribed rotation"),
     "motion": (("clamped", "pinned"), "can be shaken"),
-    "slide": (("clamped",), "can slide along its axis"),
+    "slide": (("clamped", "pinned"), "can slide along its axis"),
 }
 _LOAD_KEYS = ("type", "end", "value", "at", "follower")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
-_ANALYSIS_KEYS = (
-    "type",
-    "load_steps",
-    "max_step_cuts",
-    "modes",
-    "t_end",
-    "dt",
-    "integrator",
-    "rho_inf",
-    "output_every",
-    "principle",
-    "stability",
-)
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
 _OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
@@ -274,80 +256,6 @@ def parse_effects(value: object) -> Effects:
         )
         damping = coeffs if any(c > 0 for c in coeffs) else None
     return Effects(torsion=torsion, planar=planar, inertia=inertia, damping=damping)
-
-
-def parse_analysis(value: object) -> Analysis:
-    table = read_table(value, "analysis")
-    check_keys(table, "analysis", _ANALYSIS_KEYS)
-    kind = table.get("type", "static")
-    if not isinstance(kind, str) or kind not in ANALYSES:
-        allowed = ", ".join(f'"{a}"' for a in ANALYSES)
-        raise SceneError("analysis.type", f"must be {allowed}, got {show(kind)}")
-    steps = read_integer(
-        table.get("load_steps", 1), "analysis.load_steps", "an integer >= 1", lambda n: n >= 1
-    )
-    cuts = read_integer(
-        table.get("max_step_cuts", 10),
-        "analysis.max_step_cuts",
-        "an integer >= 0",
-        lambda n: n >= 0,
-    )
-    modes = read_integer(
-        table.get("modes", 6), "analysis.modes", "an integer >= 1", lambda n: n >= 1
-    )
-    if "modes" in table and kind != "modal":
-        raise SceneError("analysis.modes", 'is used only with analysis.type = "modal"')
-    dynamic = {}
-    if kind == "dynamic":
-        for name in ("t_end", "dt"):
-            dynamic[name] = read_real(
-                require(table, name, "analysis", POSITIVE),
-                f"analysis.{name}",
-                POSITIVE,
-                is_positive,
-            )
-        dynamic["integrator"] = read_choice(
-            table.get("integrator", "energy"), "analysis.integrator", INTEGRATORS
-        )
-        dynamic["rho_inf"] = read_real(
-            table.get("rho_inf", 0.8),
-            "analysis.rho_inf",
-            "a number in [0, 1]",
-            lambda x: 0.0 <= x <= 1.0,
-        )
-        dynamic["output_every"] = read_integer(
-            table.get("output_every", 1),
-            "analysis.output_every",
-            "an integer >= 1",
-            lambda n: n >= 1,
-        )
-        if dynamic["dt"] > dynamic["t_end"]:
-            raise SceneError("analysis.dt", f"must not exceed t_end = {show(dynamic['t_end'])}")
-    else:
-        for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
-            if name in table:
-                raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
-    principle = read_choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
-    stability = read_choice(
-        table.get("stability", "final" if kind == "static" else "off"),
-        "analysis.stability",
-        STABILITY,
-    )
-    if kind == "dynamic" and stability != "off":
-        raise SceneError(
-            "analysis.stability",
-            'is for static and modal scenes (the stability of their equilibria); use "off" or '
-            "leave it out for a dynamic scene",
-        )
-    return Analysis(
-        type=kind,
-        load_steps=steps,
-        max_step_cuts=cuts,
-        modes=modes,
-        principle=principle,
-        stability=stability,
-        **dynamic,
-    )
 
 
 def parse_discretisation(value: object) -> Discretisation:

@@ -78,7 +78,6 @@ def solve_modes(
     Raises:
         ConvergenceError: SLEPc found fewer than ``count`` converged pairs.
     """
-    comm = space.mesh.comm
     t_jit = time.perf_counter()
     stiffness_sum = FormSum(stiffness, jit_options)
     mass_form = fem.form(mass, jit_options=jit_options)
@@ -91,13 +90,44 @@ def solve_modes(
     M.assemble()
     symmetric = bool(K.isSymmetric(1e-9 * K.norm(PETSc.NormType.INFINITY)))
 
-    options = default_options(comm.size) | (petsc_options or {})
+    try:  # the lowest ``count`` of the converged pairs
+        values, modes = eigenpairs(
+            K, M, space, count, options=petsc_options, target=target, symmetric=symmetric
+        )
+    finally:
+        K.destroy()
+        M.destroy()
+    log.info("%d modes in %.3f s", count, time.perf_counter() - t0)
+    values, modes = values[:count], modes[:count]
+    return ModalResult(values, modes, symmetric, time.perf_counter() - t0, jit_time)
+
+
+def eigenpairs(
+    A: PETSc.Mat,
+    B: PETSc.Mat,
+    space: fem.FunctionSpace,
+    count: int,
+    options: dict | None = None,
+    target: float = 0.0,
+    symmetric: bool = True,
+    what: str = "modes",
+) -> tuple[np.ndarray, list[fem.Function]]:
+    """The eigenpairs of A x = mu B x that SLEPc converged, at least ``count`` with mu nearest
+    ``target`` (shift-and-invert: A - target B is factorised), sorted by mu. ``symmetric``:
+    A symmetric and B positive semi-definite (GHEP), else a general pencil (GNHEP; the real
+    parts are returned). Options take the prefix rods_modal_ over :func:`default_options`.
+
+    Raises:
+        ConvergenceError: SLEPc converged fewer than ``count`` pairs.
+    """
+    comm = space.mesh.comm
+    options = default_options(comm.size) | (options or {})
     opts = PETSc.Options()
     for key, value in options.items():
         opts[PREFIX + key] = value
     eps = SLEPc.EPS().create(comm)
     eps.setOptionsPrefix(PREFIX)
-    eps.setOperators(K, M)
+    eps.setOperators(A, B)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
     eps.setDimensions(count)
     eps.setTarget(target)
@@ -111,34 +141,23 @@ def solve_modes(
     if nconv < count:
         reason = eps.getConvergedReason()
         eps.destroy()
-        K.destroy()
-        M.destroy()
         raise ConvergenceError(
-            f"SLEPc converged {nconv} of {count} modes (reason {reason}): "
-            "raise rods_modal_eps_max_it or ask for fewer modes"
+            f"SLEPc converged {nconv} of {count} {what} (reason {reason}): "
+            "raise rods_modal_eps_max_it or ask for fewer"
         )
-    values, modes = [], []
-    vr = K.createVecRight()
+    values, vectors = [], []
+    vr = A.createVecRight()
     for i in range(nconv):
         value = eps.getEigenpair(i, vr)
-        mode = fem.Function(space, name=f"mode_{i + 1}")
-        mode.x.petsc_vec.array[:] = vr.array_r
-        mode.x.scatter_forward()
+        vector = fem.Function(space, name=f"mode_{i + 1}")
+        vector.x.petsc_vec.array[:] = vr.array_r
+        vector.x.scatter_forward()
         values.append(value.real)
-        modes.append(mode)
+        vectors.append(vector)
     eps.destroy()
-    K.destroy()
-    M.destroy()
     vr.destroy()
-    order = np.argsort(values)[:count]
-    log.info("%d modes in %.3f s", count, time.perf_counter() - t0)
-    return ModalResult(
-        np.array(values)[order],
-        [modes[i] for i in order],
-        symmetric,
-        time.perf_counter() - t0,
-        jit_time,
-    )
+    order = np.argsort(values)
+    return np.array(values)[order], [vectors[i] for i in order]
 
 
 def mode_fractions(

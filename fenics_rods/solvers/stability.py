@@ -84,6 +84,8 @@ class StabilityCheck:
         self.K = self.K_sum.create_matrix()
         self.M = assemble_matrix(self.M_form, bcs=bcs, diag=0.0)
         self.M.assemble()
+        #: the eigenvector of the lowest eigenvalue of the last call (None: none computed)
+        self.lowest_mode: PETSc.Vec | None = None
 
     def __call__(self) -> Stability:
         t0 = time.perf_counter()
@@ -164,9 +166,14 @@ class StabilityCheck:
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
         eps.setTolerances(1e-10, 500)
+        self.lowest_mode = None
         try:
             eps.solve()
-            values = sorted(eps.getEigenvalue(i).real for i in range(eps.getConverged()))
+            pairs = sorted((eps.getEigenvalue(i).real, i) for i in range(eps.getConverged()))
+            values = [v for v, _ in pairs]
+            if pairs:  # the mode of the lowest eigenvalue (critical points: its kind)
+                self.lowest_mode = self.K.createVecRight()
+                eps.getEigenvector(pairs[0][1], self.lowest_mode)
         except PETSc.Error as err:  # a singular K at the shift: reported, not raised
             log.warning("stability: the lowest eigenvalues were not computed (%s)", err)
             values = []
@@ -177,6 +184,8 @@ class StabilityCheck:
         """Release the PETSc matrices (collective)."""
         self.K.destroy()
         self.M.destroy()
+        if self.lowest_mode is not None:
+            self.lowest_mode.destroy()
 
 
 __all__ = ["Stability", "StabilityCheck"]

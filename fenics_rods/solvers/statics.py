@@ -266,6 +266,19 @@ class StaticSolver:
             return False, 0, fnorm, f"{label}, but {refused}"
         return True, 0, fnorm, label
 
+    def move_to(self, load_factor: float, start: np.ndarray) -> tuple[bool, int, str]:
+        """Newton at ``load_factor`` from the converged state ``start`` in one step, without
+        cutting (a short move along a solved path: locating a critical point); the start is
+        the model's accepted state. Returns (converged, iterations, reason)."""
+        u = self.model.u
+        u.x.array[:] = start
+        u.x.scatter_forward()
+        accept = getattr(self.model, "accept_state", None)
+        if accept is not None:
+            accept()
+        ok, its, _, reason = self._solve_at(load_factor, start)
+        return ok, its, reason
+
     def solve(
         self,
         load_steps: int,

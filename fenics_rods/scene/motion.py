@@ -1,0 +1,65 @@
+"""What the time integrators can represent: dynamic scenes whose answer would be wrong are
+refused here, with the reason and what to do (no DOLFINx).
+
+- Given inertia data is never dropped silently: the energy-conserving step integrates the
+  translational kinetic energy only, so rotary inertia data (i_perp, i_par) with
+  inertia = "auto" and that integrator is refused, not ignored.
+- A field without inertia cannot be integrated in time: the energy step extrapolates it
+  (a massless twist psi flips between 0 and 2 psi* from step to step) and generalised-alpha
+  lets it oscillate with the factor -rho_inf. A twist loaded by torques or prescribed twists
+  therefore needs its inertia, the four-field principle's spin regularisation
+  (inertia = "rotary+spin", Section 5.3); the mixed model leaves the spin out
+  (eq-mix-kinetic), so it cannot take them in dynamics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from fenics_rods.errors import SceneError
+from fenics_rods.scene.checks import torsion_demand
+from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
+
+
+def check_motion(
+    rod: Rod,
+    bcs: Sequence[BC],
+    loads: Sequence[Load],
+    effects: Effects,
+    analysis: Analysis,
+    principle: str,
+    inertia: str | None,
+) -> None:
+    """Refuse the dynamic scenes of the module docstring (``inertia``: as resolved)."""
+    if analysis.type != "dynamic":
+        return
+    rotary_data = [k for k in ("i_perp", "i_par") if getattr(rod, k) is not None]
+    if analysis.integrator == "energy" and effects.inertia == "auto" and rotary_data:
+        raise SceneError(
+            f"rod.inertia.{rotary_data[0]}",
+            'is given, but integrator = "energy" conserves the translational kinetic energy '
+            'only and would leave it out: set effects.inertia = "translational" to leave it '
+            'out knowingly, or analysis.integrator = "alpha" to include it',
+        )
+    demand = torsion_demand(loads, bcs)
+    if demand is None or inertia == "rotary+spin":
+        return
+    if principle == "mixed":
+        advice = (
+            "the mixed model leaves the spin out of its kinetic energy (eq-mix-kinetic), so "
+            "its twist has no inertia: solve a transversely isotropic rod with the four-field "
+            'principle and inertia = "rotary+spin"'
+        )
+    else:
+        advice = (
+            f'with inertia = "{inertia}" the twist psi has none, and a massless field is '
+            "extrapolated by the time step (psi flips between steps): give rod.inertia.i_perp "
+            'and i_par, effects.inertia = "rotary+spin" and analysis.integrator = "alpha"'
+        )
+    raise SceneError(
+        "effects.inertia",
+        f"{demand}, which loads the twist in a dynamic analysis; {advice}",
+    )
+
+
+__all__ = ["check_motion"]

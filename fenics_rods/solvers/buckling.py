@@ -1,0 +1,251 @@
+"""Linear buckling: the critical load factors of a stress-free reference state.
+
+Along the fundamental path u(lambda) from the reference u0, the tangent stiffness is
+K(lambda) = K0 + lambda K1 + O(lambda^2), and linear buckling asks where K0 + lambda K1
+becomes singular: K0 x = lambda (-K1) x. K1 = dK/dlambda at the reference is the derivative of
+the tangent along the path's tangent line u0 + lambda w, w = du/dlambda: it holds the
+geometric stiffness of the pre-buckling stress and every other dependence of the tangent on
+the load factor (moving supports, follower loads). w solves K0 w = -dR/dlambda, R the static
+solver's residual (with its lifting, so that w takes the supports' rates g'(0) in their rows;
+dR/dlambda by a central difference, exact for dead loads), and K1 is the five-point difference
+
+    K1 = [8 (K(t) - K(-t)) - (K(2t) - K(-2t))] / (12 t),   K(t) = K(u0 + t w, lambda = t),
+
+of fourth order in t: no Newton solve enters, so the difference is free of the solver's
+tolerances (the pre-buckling strain lambda P/EA is far below them). The step t moves the state
+by STATE_STEP: t max|w| = STATE_STEP, positions measured in units of the rod's length and
+slopes, twist and carriers as they are. The truncation is then of relative order
+STATE_STEP^4 and the round-off of the differences (the axial stiffness EA cancels in them)
+small against it (measured in docs/NOTES.md).
+
+The pencil (K0, -K1) is solved by shift-and-invert about 0 (only K0, positive definite at a
+supported stress-free state, is factorised): the eigenvalues nearest 0 are the critical load
+factors nearest the reference; a negative one is that of the loads reversed. -K1 is
+indefinite in general (a twisting moment buckles at +-lambda), so the pencil is solved as a
+general one. Supports enter as identity rows of K0 and zero rows of K1 (infinite eigenvalues,
+never found about 0).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from fenics_rods.errors import ConvergenceError
+from fenics_rods.solvers.modal import eigenpairs
+from fenics_rods.solvers.statics import StaticSolver
+
+log = logging.getLogger(__name__)
+
+#: a pre-buckling rate that turns sections by more than this times max|w| is not rotation
+#: free (a straight column under axial loads: round-off, ~1e-16)
+ROTATION_FREE = 1e-9
+#: how far the difference steps move the state along w (module docstring)
+STATE_STEP = 1e-3
+#: the central difference of the residual in the load factor (exact for dead loads)
+RATE_STEP = 1e-4
+
+
+@dataclass
+class Buckling:
+    """Critical load factors (nearest the reference first) and their buckling modes."""
+
+    load_factors: np.ndarray
+    modes: list[fem.Function]
+    #: the step t of the difference of the tangent (in load factor)
+    step: float
+    #: the pencil is symmetric (a conservative problem)
+    symmetric: bool
+    #: wall time of the path states, assemblies and eigensolves [s]
+    solve_time: float
+
+
+class LinearBuckling:
+    """Linear buckling of the state in ``static.model.u`` (the reference, load factor 0).
+
+    Args:
+        static: a static solver of the model (its Newton finds the path states).
+        count: how many critical load factors.
+        petsc_options: eigensolver options under the prefix rods_modal_.
+    """
+
+    def __init__(self, static: StaticSolver, count: int, petsc_options: dict | None = None):
+        self.static = static
+        self.count = count
+        self.options = petsc_options or {}
+
+    def _tangent(self, load_factor: float) -> PETSc.Mat:
+        """K at the model's current state and ``load_factor`` (supports: identity rows)."""
+        model, problem = self.static.model, self.static.problem
+        model.set_load_factor(load_factor)
+        matrix = problem.J.create_matrix()
+        problem.J.matrix(matrix, model.bcs, diag=1.0)
+        matrix.assemble()
+        return matrix
+
+    def _rate(self, K0: PETSc.Mat, u0: PETSc.Vec) -> PETSc.Vec:
+        """w = du/dlambda at the reference: K0 w = -dR/dlambda (module docstring)."""
+        model, snes = self.static.model, self.static.snes
+        plus, minus, w = u0.duplicate(), u0.duplicate(), u0.duplicate()
+        model.set_load_factor(RATE_STEP)
+        snes.computeFunction(u0, plus)
+        model.set_load_factor(-RATE_STEP)
+        snes.computeFunction(u0, minus)
+        plus.axpy(-1.0, minus)
+        plus.scale(-1.0 / (2 * RATE_STEP))
+        ksp = PETSc.KSP().create(K0.comm)
+        ksp.setOperators(K0)
+        ksp.setType("preonly")
+        ksp.getPC().setType("lu")
+        ksp.getPC().setFactorSolverType("mumps" if K0.comm.size > 1 else "petsc")
+        ksp.solve(plus, w)
+        reason = ksp.getConvergedReason()
+        ksp.destroy()
+        plus.destroy()
+        minus.destroy()
+        if reason < 0:
+            w.destroy()
+            raise ConvergenceError(
+                "linear buckling: the stiffness of the reference state could not be factorised "
+                f"(reason {reason}); the supports must hold the unloaded rod"
+            )
+        return w
+
+    def _onto_gauge(self, x: PETSc.Vec) -> None:
+        """Move the state x onto the model's gauge (its ``correct_step`` on the update x - 0),
+        so that the line u0 + s w becomes a curve of equivalent states with the same tangent
+        w: the tangent's derivative is then that of the physical state, not of the gauge."""
+        correct = getattr(self.static.model, "correct_step", None)
+        if correct is None:
+            return
+        y = x.duplicate()
+        y.zeroEntries()
+        if correct(x, y):
+            x.axpy(-1.0, y)
+        y.destroy()
+
+    def _derivative(self, K0: PETSc.Mat, w: PETSc.Vec, u0: PETSc.Vec, t: float) -> PETSc.Mat:
+        """K1 by the five-point difference along u0 + s w (module docstring)."""
+        u = self.static.model.u
+        weights = {t: 8.0, -t: -8.0, 2 * t: -1.0, -2 * t: 1.0}
+        K1 = K0.duplicate(copy=False)
+        K1.zeroEntries()
+        try:
+            for s, weight in weights.items():
+                u.x.petsc_vec.waxpy(s, w, u0)
+                self._onto_gauge(u.x.petsc_vec)
+                u.x.scatter_forward()
+                Ks = self._tangent(s)
+                K1.axpy(weight / (12 * t), Ks, PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+                Ks.destroy()
+        finally:
+            u0.copy(u.x.petsc_vec)
+            u.x.scatter_forward()
+            self.static.model.set_load_factor(0.0)
+        return K1
+
+    def _pass(
+        self, K0: PETSc.Mat, w: PETSc.Vec, u0: PETSc.Vec, t: float
+    ) -> tuple[np.ndarray, list[fem.Function]]:
+        K1 = self._derivative(K0, w, u0, t)
+        K1.scale(-1.0)  # B = -K1: K0 x = lambda B x
+        space = self.static.model.space
+        symmetric = bool(K1.isSymmetric(1e-9 * max(K1.norm(PETSc.NormType.INFINITY), 1e-300)))
+        self.symmetric = symmetric and bool(K0.isSymmetric(1e-9 * K0.norm(PETSc.NormType.INFINITY)))
+        try:
+            values, modes = eigenpairs(
+                K0,
+                K1,
+                space,
+                self.count,
+                self.options,
+                target=0.0,
+                symmetric=False,
+                what="buckling modes",
+            )
+        finally:
+            K1.destroy()
+        order = np.argsort(np.abs(values))[: self.count]
+        return values[order], [modes[i] for i in order]
+
+    def _largest(self, w: PETSc.Vec) -> float:
+        """max|w|, positions relative to the length (the step t is STATE_STEP over it)."""
+        model = self.static.model
+        lay = model.layout
+        blocks = w.array_r.reshape(-1, lay.block_size)
+        length = model.rod.curve.length
+        local = max(
+            float(np.max(np.abs(blocks[:, : lay.dim]), initial=0.0)) / length,
+            float(np.max(np.abs(blocks[:, lay.dim :]), initial=0.0)),
+        )
+        largest = model.rod.comm.allreduce(local, op=MPI.MAX)
+        if largest == 0.0:
+            raise ConvergenceError(
+                "linear buckling: the loads and support targets do not load the reference "
+                "state (its rate du/dlambda is zero)"
+            )
+        return largest
+
+    def _rotation_rate(self, w: PETSc.Vec, u0: PETSc.Vec) -> float:
+        """The largest rate at which the pre-buckling state turns a section, d(angle)/dlambda
+        [rad]: of the tangent r'/|r'| and, with a twist field or a section frame, about it."""
+        model = self.static.model
+        lay = model.layout
+        rate = w.array_r.reshape(-1, lay.block_size)
+        start = u0.array_r.reshape(-1, lay.block_size)
+        basis = model.basis.x.array.reshape(-1, 3, 3)[: rate.shape[0], :, : lay.dim]
+        slope = np.einsum("nij,nj->ni", basis, start[:, lay.q])
+        slope_rate = np.einsum("nij,nj->ni", basis, rate[:, lay.q])
+        length = np.linalg.norm(slope, axis=1)
+        d = slope / length[:, None]
+        normal = slope_rate - np.einsum("ni,ni->n", slope_rate, d)[:, None] * d
+        turns = [np.linalg.norm(normal, axis=1) / length]
+        if lay.with_psi:
+            turns.append(np.abs(rate[:, lay.psi]))
+        if lay.with_frame:
+            a, a_rate = start[:, lay.a], rate[:, lay.a]
+            turns.append(
+                np.linalg.norm(a_rate - np.einsum("ni,ni->n", a_rate, a)[:, None] * a, axis=1)
+            )
+        local = max(float(np.max(t, initial=0.0)) for t in turns)
+        return model.rod.comm.allreduce(local, op=MPI.MAX)
+
+    def __call__(self) -> Buckling:
+        """The critical load factors (module docstring); raises ConvergenceError when the
+        reference's stiffness cannot be factorised or the eigensolve fails."""
+        t0 = time.perf_counter()
+        model = self.static.model
+        model.set_load_factor(0.0)
+        u0 = model.u.x.petsc_vec.copy()
+        K0 = self._tangent(0.0)
+        w = None
+        try:
+            w = self._rate(K0, u0)
+            turn = self._rotation_rate(w, u0)
+            if turn > ROTATION_FREE * max(self._largest(w), 1e-300):
+                raise ConvergenceError(
+                    "linear buckling is defined here for a pre-buckling state whose sections "
+                    f"do not turn, but this one turns them by {turn:.3g} rad per unit load "
+                    "factor (the tangent's derivative then holds that rotation, not only the "
+                    'stress, and its critical loads are spurious): use analysis.type = "static" '
+                    'with stability = "steps", which locates the critical load on the path '
+                    "(summary.json: critical_points)"
+                )
+            step = STATE_STEP / self._largest(w)
+            values, modes = self._pass(K0, w, u0, step)
+        finally:
+            K0.destroy()
+            u0.destroy()
+            if w is not None:
+                w.destroy()
+        log.info("linear buckling: lambda_1 = %.10g (step %.3g)", values[0], step)
+        return Buckling(values, modes, step, self.symmetric, time.perf_counter() - t0)
+
+
+__all__ = ["ROTATION_FREE", "STATE_STEP", "Buckling", "LinearBuckling"]
