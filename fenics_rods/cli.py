@@ -17,7 +17,8 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fenics-rods",
         description="Geometrically exact Kirchhoff rods with FEniCSx (Romero & Gebhardt).",
-        epilog="Exit status: 0 converged, 1 not converged (results written), 2 bad input.",
+        epilog="Exit status: 0 converged, 1 not converged (results written), 2 bad input, "
+        "128 + N stopped by signal N (SIGTERM: 143) between steps, the steps done written.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="solve a scene and write results")
@@ -179,6 +180,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
+    # a scheduler's SIGTERM (or Ctrl-C) ends the run between steps with what is done, instead
+    # of PETSc's handler aborting the MPI job and losing every step (fenics_rods.stop)
+    _no_petsc_signal_handler()
+    from fenics_rods import stop
+
+    stop.install()
     from fenics_rods.errors import ConvergenceError
     from fenics_rods.runner import run
 
@@ -204,7 +211,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     if not result.converged:
         say(f"fenics-rods: {s['message']}", file=sys.stderr)
+    if "stopped" in s:  # the shell's convention for a process ended by a signal
+        import signal
+
+        return 128 + int(signal.Signals[s["stopped"]["signal"]])
     return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
+def _no_petsc_signal_handler() -> None:
+    """Ask PETSc (before it starts) to leave SIGTERM and SIGINT to Python."""
+    options = os.environ.get("PETSC_OPTIONS", "")
+    if "-no_signal_handler" not in options.split():
+        os.environ["PETSC_OPTIONS"] = f"{options} -no_signal_handler".strip()
 
 
 if __name__ == "__main__":  # pragma: no cover

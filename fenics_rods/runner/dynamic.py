@@ -12,7 +12,7 @@ import ufl
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
-from fenics_rods import io
+from fenics_rods import io, stop
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
@@ -197,6 +197,7 @@ def run_dynamic(
 
     record(0.0, 0)
     rejected, stepping = 0, Stopwatch(clock)
+    stopped: dict = {}
     try:
         for k in range(1, steps + 1 if ok else 1):
             try:
@@ -208,8 +209,17 @@ def run_dynamic(
             record(k * an.dt, outcome.iterations)
             if progress is not None:
                 progress(k, steps, k * an.dt)
-            if writer is not None and k % an.output_every == 0:
+            signum = stop.requested(comm)  # between steps, on every rank at once
+            if writer is not None and (k % an.output_every == 0 or signum):
                 writer.write(k * an.dt)
+            if signum:
+                stopped = {"signal": stop.name(signum), "t": k * an.dt, "steps": k}
+                ok = False
+                message = (
+                    f"stopped by {stop.name(signum)} at t = {k * an.dt:.6g} after {k} of "
+                    f"{steps} steps; the steps done are written"
+                )
+                break
     finally:
         integrator.destroy()
         if writer is not None:
@@ -246,6 +256,8 @@ def run_dynamic(
     }
     summary["model"]["inertia"] = scene.inertia
     summary |= summary_tail(scene, comm)
+    if stopped:
+        summary["stopped"] = stopped
     files: dict[str, Path] = {}
     if stage is not None:
         timing = (t_start, clock)

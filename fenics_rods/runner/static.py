@@ -9,7 +9,7 @@ from pathlib import Path
 from dolfinx import fem
 from mpi4py import MPI
 
-from fenics_rods import io
+from fenics_rods import io, stop
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
@@ -69,8 +69,9 @@ def run_static(
 
     # the states on either side of the first change of the negative-eigenvalue count
     sides: list[Bracket] = []
+    stopped: dict = {}  # a stop asked for from outside (fenics_rods.stop)
 
-    def on_step(rec: StepRecord) -> None:
+    def on_step(rec: StepRecord) -> bool:
         if resultants is not None:
             resultants.update()
         if writer is not None:
@@ -89,6 +90,10 @@ def run_static(
                     sides[:] = [here]
                 elif sides[-1].negative == 0:  # the first critical point is bracketed
                     sides.append(here)
+        signum = stop.requested(comm)
+        if signum:
+            stopped.update({"signal": stop.name(signum), "load_factor": rec.load_factor})
+        return bool(signum)
 
     solve_clock = Stopwatch(clock)
     critical = None
@@ -106,7 +111,7 @@ def run_static(
             result = solver.solve(
                 scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
             )
-            if len(sides) == 2:
+            if len(sides) == 2 and not stopped:
                 critical = _locate(solver, stability, sides, observe)
         solve_time = solve_clock.read()
     except BaseException:
@@ -144,6 +149,8 @@ def run_static(
         "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve_time},
     }
     summary |= summary_tail(scene, comm)
+    if stopped:
+        summary["stopped"] = stopped
     if stability is not None:
         summary["wall_time_s"]["stability"] = stability_time
     if final_stability is not None:

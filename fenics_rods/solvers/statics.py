@@ -284,7 +284,7 @@ class StaticSolver:
         load_steps: int,
         max_step_cuts: int = 10,
         observe: Callable[[], dict] | None = None,
-        on_step: Callable[[StepRecord], None] | None = None,
+        on_step: Callable[[StepRecord], bool | None] | None = None,
     ) -> StaticResult:
         """Follow the load factor from 0 to 1 in ``load_steps`` equal steps.
 
@@ -292,6 +292,8 @@ class StaticSolver:
         A step that does not converge is halved (at most ``max_step_cuts`` times in a row)
         from the last converged state, and the step grows back (doubling, up to the nominal
         1/load_steps) after steps that converge easily. Only converged states are recorded.
+        ``on_step`` sees each accepted step; when it returns True the path ends there (not
+        converged: a stop asked for from outside, fenics_rods.stop).
         """
         u = self.model.u
         steps: list[StepRecord] = []
@@ -355,8 +357,9 @@ class StaticSolver:
                 if accept is not None:
                     accept()
                 log.info("load factor %.6g: %d Newton iterations (%s)", target, its, reason)
-                if on_step is not None:
-                    on_step(rec)
+                if on_step is not None and on_step(rec):  # True: stop here, asked from outside
+                    message = f"stopped on request after load factor {target:.6g}"
+                    break
                 continue
             rejected += 1
             u.x.array[:] = saved
