@@ -17,14 +17,21 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fenics-rods",
         description="Geometrically exact Kirchhoff rods with FEniCSx (Romero & Gebhardt).",
-        epilog="Exit status: 0 converged, 1 not converged (results written), 2 bad input, "
-        "128 + N stopped by signal N (SIGTERM: 143) between steps, the steps done written.",
+        epilog="Exit status: 0 converged, 1 not converged or interrupted (SIGTERM, Ctrl-C: "
+        "stopped between steps, the steps done written), 2 bad input.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="solve a scene and write results")
     run.add_argument("scene", help="scene file (TOML)")
     run.add_argument("--out", help="output folder (overrides [output] dir)")
     run.add_argument("-v", "--verbose", action="store_true", help="log every load step")
+    run.add_argument(
+        "--restart",
+        metavar="DIR",
+        help="continue a dynamic run from the last checkpoint in DIR (output.checkpoint_every; "
+        "the same scene up to analysis.t_end, on as many ranks); results go to DIR unless "
+        "--out is given",
+    )
     check = sub.add_parser("check", help="validate a scene and print the model it would solve")
     check.add_argument("scene", help="scene file (TOML)")
     study = sub.add_parser(
@@ -175,7 +182,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             say(json.dumps({"scene": scene.describe(), "model": describe_scene(scene)}, indent=2))
             return EXIT_OK
-        out = _out_dir(scene, args.out)
+        restart = getattr(args, "restart", None)
+        if restart is not None and scene.analysis.type != "dynamic":
+            raise SceneError("--restart", 'continues a run of analysis.type = "dynamic"')
+        out = args.out if args.out is not None or restart is None else restart
+        out = _out_dir(scene, out)
     except SceneError as err:
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -190,7 +201,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     from fenics_rods.runner import run
 
     try:
-        result = run(scene, out, comm, progress=_progress_bar(comm.rank))
+        result = run(scene, out, comm, progress=_progress_bar(comm.rank), restart=restart)
+    except SceneError as err:  # a checkpoint that does not fit (found before writing)
+        say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except ConvergenceError as err:  # a failure the runner could not report in files
         say(f"fenics-rods: NOT CONVERGED: {err}", file=sys.stderr)
         return EXIT_NOT_CONVERGED
@@ -211,10 +225,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     if not result.converged:
         say(f"fenics-rods: {s['message']}", file=sys.stderr)
-    if "stopped" in s:  # the shell's convention for a process ended by a signal
-        import signal
-
-        return 128 + int(signal.Signals[s["stopped"]["signal"]])
     return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
 
 

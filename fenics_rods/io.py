@@ -16,7 +16,7 @@ from dolfinx import fem
 from dolfinx.io import XDMFFile
 from mpi4py import MPI
 
-from fenics_rods import elements
+from fenics_rods import elements, outdir
 
 
 class Observable(Protocol):
@@ -112,7 +112,8 @@ class StagedOutput:
     def __init__(self, out_dir: Path, comm: MPI.Comm) -> None:
         self.out_dir = Path(out_dir)
         self.comm = comm
-        self.stage = self.out_dir / f".fenics-rods-partial-{os.getpid() if comm.rank == 0 else 0}"
+        outdir.claim(self.out_dir, comm)  # one run at a time; what dead runs left is removed
+        self.stage = self.out_dir / f"{outdir.PARTIAL}{os.getpid() if comm.rank == 0 else 0}"
         name = comm.bcast(self.stage.name if comm.rank == 0 else None, root=0)
         self.stage = self.out_dir / name
         if comm.rank == 0:
@@ -129,6 +130,7 @@ class StagedOutput:
             for item in sorted(self.stage.iterdir()):
                 os.replace(item, self.out_dir / item.name)
             self.stage.rmdir()
+        outdir.release(self.out_dir, self.comm)
         self.comm.barrier()
 
     def discard(self) -> None:
@@ -136,4 +138,5 @@ class StagedOutput:
         self.comm.barrier()
         if self.comm.rank == 0:
             shutil.rmtree(self.stage, ignore_errors=True)
+        outdir.release(self.out_dir, self.comm)
         self.comm.barrier()

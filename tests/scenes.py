@@ -16,6 +16,30 @@ from fenics_rods.scene.examples import cantilever
 
 REPO = Path(__file__).resolve().parent.parent
 
+#: a heavy rod pinned at the top swinging under gravity (demos/swing.toml), as a template
+SWING_TOML = """[rod]
+length = 1.0
+elements = 16
+[rod.stiffness]
+EA = {EA}
+EI = 1.0
+[rod.inertia]
+rhoA = 1.0
+[[bc]]
+end = "start"
+type = "pinned"
+[[load]]
+type = "gravity"
+value = [0.0, -10.0, 0.0]
+[analysis]
+type = "dynamic"
+t_end = {t_end}
+dt = 0.01
+{extra}
+[output]
+png = false
+{output}"""
+
 
 def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     """``python -m fenics_rods ARGS`` in ``cwd`` (default: the repo root), output captured."""
@@ -84,6 +108,7 @@ def observed_order(n: list[int], err: list[float]) -> float:
 
 __all__ = [
     "REPO",
+    "SWING_TOML",
     "cantilever",
     "cli",
     "math",

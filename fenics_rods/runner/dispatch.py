@@ -24,6 +24,7 @@ def run(
     comm: MPI.Comm = MPI.COMM_WORLD,
     orientation: Orientation = "forward",
     progress: Callable[[int, int, float], None] | None = None,
+    restart: str | Path | None = None,
 ) -> RunResult:
     """Solve a scene; write summary.json, history.csv, rod.xdmf and rod.png to out_dir.
 
@@ -31,14 +32,24 @@ def run(
     a run that fails on the way leaves ``out_dir`` untouched. ``summary.json["wall_time_s"]``
     splits the wall time: ``jit`` is every form compilation (or cache load) wherever it
     happens (:class:`fenics_rods.jitclock.JitClock`); ``solve``, ``modes`` and ``stability``
-    exclude it.
+    exclude it. ``restart``: a dynamic run continues from the last checkpoint in that
+    folder (output.checkpoint_every; the same scene up to t_end, the same rank count).
     """
     with JitClock() as clock:
         t_start = time.perf_counter()
         model = build_model(scene, comm, orientation)
         build_time = time.perf_counter() - t_start
         if scene.analysis.type == "dynamic":
-            result = run_dynamic(scene, model, out_dir, comm, t_start, clock, progress)
+            result = run_dynamic(
+                scene,
+                model,
+                out_dir,
+                comm,
+                t_start,
+                clock,
+                progress,
+                None if restart is None else Path(restart),
+            )
         elif scene.analysis.type == "buckling":
             result = run_buckling(scene, model, out_dir, comm, t_start, clock)
         else:

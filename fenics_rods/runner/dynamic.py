@@ -12,7 +12,7 @@ import ufl
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
-from fenics_rods import io, stop
+from fenics_rods import checkpoint, io, stop
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
@@ -114,9 +114,11 @@ def run_dynamic(
     t_start: float,
     clock: JitClock,
     progress: Callable[[int, int, float], None] | None = None,
+    restart: Path | None = None,
 ) -> RunResult:
-    """Integrate from t = 0 to t_end; files are staged (nothing is lost when the run fails on
-    the way).
+    """Integrate from t = 0 (or from the last checkpoint in ``restart``, a run's output
+    folder) to t_end; files are staged (nothing is lost when the run fails on the way), and
+    with output.checkpoint_every the full state is written into out_dir/checkpoint/.
 
     ``progress(step, steps, t)`` is called after every step (the CLI draws a bar with it).
     """
@@ -124,8 +126,10 @@ def run_dynamic(
     domain = model.rod.mesh
     inertia = section_inertia(scene, domain)
     velocity = fem.Function(model.space, name="velocity")
+    scene_id = checkpoint.fingerprint(scene.describe())
+    resumed = checkpoint.read(restart, comm, scene_id) if restart is not None else None
     try:
-        ok, message = initial_state(scene, model, velocity, comm)
+        ok, message = (True, "") if resumed else initial_state(scene, model, velocity, comm)
     except ConvergenceError as err:  # the mode shape of initial.mode was not found
         ok, message = False, f"initial state: {err}"
     model.set_load_factor(1.0)
@@ -175,12 +179,15 @@ def run_dynamic(
             prescribe=model.prescribe if model.shaken else None,
             jit_options=model.jit_options,
         )
+    if resumed is not None:
+        integrator.restore(resumed.arrays)
     energies = _Energies(model, velocity, inertia)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
     writer = None
+    first = resumed.step if resumed is not None else 0
     if stage is not None and scene.output.xdmf:
         writer = io.SeriesWriter(_Outputs(model, velocity), domain, stage.path("rod.xdmf"))
-        writer.write(0.0)
+        writer.write(first * an.dt)  # a restarted run's series starts at its restart
 
     steps = max(1, int(round(an.t_end / an.dt)))
     history: list[dict] = []
@@ -195,11 +202,15 @@ def run_dynamic(
             | {"newton_iterations": its}
         )
 
-    record(0.0, 0)
+    if resumed is not None:
+        history.extend(resumed.history)
+    else:
+        record(0.0, 0)
     rejected, stepping = 0, Stopwatch(clock)
     stopped: dict = {}
+    every = scene.output.checkpoint_every
     try:
-        for k in range(1, steps + 1 if ok else 1):
+        for k in range(first + 1, steps + 1 if ok else 1):
             try:
                 outcome = integrator.step(an.dt)
             except RuntimeError as err:
@@ -210,6 +221,16 @@ def run_dynamic(
             if progress is not None:
                 progress(k, steps, k * an.dt)
             signum = stop.requested(comm)  # between steps, on every rank at once
+            if every is not None and out_dir is not None and (k % every == 0 or signum):
+                checkpoint.write(
+                    Path(out_dir),
+                    comm,
+                    k,
+                    k * an.dt,
+                    integrator.state(),
+                    history,
+                    {"fingerprint": scene_id},
+                )
             if writer is not None and (k % an.output_every == 0 or signum):
                 writer.write(k * an.dt)
             if signum:
@@ -256,8 +277,11 @@ def run_dynamic(
     }
     summary["model"]["inertia"] = scene.inertia
     summary |= summary_tail(scene, comm)
-    if stopped:
+    if stopped:  # interrupted from outside (fenics_rods.stop)
+        summary["reason"] = "interrupted"
         summary["stopped"] = stopped
+    if resumed is not None:
+        summary["restarted"] = {"from": str(restart), "step": first, "t": resumed.t}
     files: dict[str, Path] = {}
     if stage is not None:
         timing = (t_start, clock)

@@ -149,7 +149,8 @@ def run_static(
         "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve_time},
     }
     summary |= summary_tail(scene, comm)
-    if stopped:
+    if stopped:  # interrupted from outside (fenics_rods.stop)
+        summary["reason"] = "interrupted"
         summary["stopped"] = stopped
     if stability is not None:
         summary["wall_time_s"]["stability"] = stability_time

@@ -144,6 +144,11 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
                 "bc",
                 f'the {bc.end} motion is used only with analysis.type = "dynamic"',
             )
+    if output.checkpoint_every is not None and analysis.type != "dynamic":
+        raise SceneError(
+            "output.checkpoint_every",
+            'is used only with analysis.type = "dynamic" (the state of a time step)',
+        )
     if output.resultants and analysis.type == "dynamic":
         raise SceneError(
             "output.resultants",
@@ -190,6 +195,12 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         inertia=resolve_inertia(rod, effects, analysis, principle, torsion),
     )
     check_motion(rod, bcs, every_load, effects, analysis, principle, scene.inertia)
+    if output.checkpoint_every is not None and analysis.integrator != "energy":
+        raise SceneError(
+            "output.checkpoint_every",
+            'restarts are exact for integrator = "energy" only so far (generalised-alpha '
+            "keeps an acceleration history inside PETSc's TS that a restart would change)",
+        )
     if reference is not None:
         check_reference(reference, scene)
     return scene

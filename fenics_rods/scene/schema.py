@@ -279,12 +279,15 @@ class Output:
         png: whether to write pictures.
         resultants: whether to recover the contact force n, the moment m (and the section
             frame and the multipliers mu, eta) for output (static scenes).
+        checkpoint_every: a dynamic run writes its full state every this many steps into
+            DIR/checkpoint/ (``fenics-rods run --restart DIR`` continues from it), or None.
     """
 
     dir: str | None
     xdmf: bool
     png: bool
     resultants: bool = False
+    checkpoint_every: int | None = None
 
 
 @dataclass(frozen=True, slots=True)

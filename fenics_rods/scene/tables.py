@@ -71,7 +71,7 @@ _LOAD_KEYS = ("type", "end", "value", "at", "follower")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
-_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants")
+_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants", "checkpoint_every")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 
 
@@ -305,4 +305,12 @@ def parse_output(value: object) -> Output:
         xdmf=read_bool(table.get("xdmf", True), "output.xdmf"),
         png=read_bool(table.get("png", True), "output.png"),
         resultants=read_bool(table.get("resultants", False), "output.resultants"),
+        checkpoint_every=None
+        if "checkpoint_every" not in table
+        else read_integer(
+            table["checkpoint_every"],
+            "output.checkpoint_every",
+            "an integer >= 1 (steps)",
+            lambda n: n >= 1,
+        ),
     )

@@ -173,6 +173,32 @@ class EnergyIntegrator:
         self.velocity.x.scatter_forward()
         return True, its
 
+    def state(self) -> dict[str, np.ndarray]:
+        """Everything the next step depends on (local arrays): u, the velocity, the time and
+        the last two midpoint states the predictor extrapolates (a restart from them repeats
+        the same Newton iterations)."""
+        out = {
+            "u": self.u.x.array.copy(),
+            "velocity": self.velocity.x.array.copy(),
+            "t": np.array([self.t]),
+        }
+        for k, (t_mid, mid) in enumerate(self._mids):
+            out[f"mid{k}"], out[f"t_mid{k}"] = mid, np.array([t_mid])
+        return out
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from :meth:`state`'s arrays."""
+        self.u.x.array[:] = state["u"]
+        self.velocity.x.array[:] = state["velocity"]
+        self.u.x.scatter_forward()
+        self.velocity.x.scatter_forward()
+        self._mids = [
+            (float(state[f"t_mid{k}"][0]), np.array(state[f"mid{k}"]))
+            for k in range(2)
+            if f"mid{k}" in state
+        ]
+        self.ts.setTime(float(state["t"][0]))
+
     def step(self, dt: float) -> StepOutcome:
         """Advance by one TS step of size dt (made of halved sub-steps where Newton fails)."""
         self.ts.setTimeStep(dt)

@@ -1,0 +1,110 @@
+"""Checkpoints of a dynamic run: its full state every k steps in DIR/checkpoint/, written so
+that a run killed at any moment leaves the last complete one, and read back by a restart on
+the same number of ranks (no DOLFINx: arrays and JSON).
+
+Each rank writes its local arrays (owned and ghost entries, in its own ordering: the same
+scene on the same rank count partitions the mesh the same way) to ``state-<step>.r<rank>.npz``
+through a temporary file and an atomic rename; rank 0 then renames ``checkpoint.json`` (step,
+time, rank count, the scene's fingerprint, history so far) over the previous one, and only
+then are older state files removed. A crash before the rename leaves the previous checkpoint
+whole.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_rods.errors import SceneError
+
+FOLDER = "checkpoint"
+META = "checkpoint.json"
+
+
+@dataclass
+class Checkpoint:
+    """A state to continue from: this rank's arrays and the run's record up to ``step``."""
+
+    step: int
+    t: float
+    arrays: dict[str, np.ndarray]
+    history: list[dict]
+    meta: dict
+
+
+def fingerprint(described: dict) -> str:
+    """A hash of a scene's description without what a restart may change (t_end, output)."""
+    kept = {k: v for k, v in described.items() if k not in ("output", "source")}
+    kept["analysis"] = {k: v for k, v in kept.get("analysis", {}).items() if k != "t_end"}
+    return hashlib.sha256(json.dumps(kept, sort_keys=True).encode()).hexdigest()
+
+
+def _atomic(path: Path, write) -> None:
+    tmp = path.with_name(path.name + f".tmp-{os.getpid()}")
+    with open(tmp, "wb") as fh:
+        write(fh)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def write(
+    out_dir: Path,
+    comm: MPI.Comm,
+    step: int,
+    t: float,
+    arrays: dict[str, np.ndarray],
+    history: list[dict],
+    meta: dict,
+) -> None:
+    """Write the checkpoint of ``step`` (collective)."""
+    folder = Path(out_dir) / FOLDER
+    if comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+    comm.barrier()
+    name = f"state-{step:09d}.r{comm.rank}.npz"
+    _atomic(folder / name, lambda fh: np.savez(fh, **arrays))
+    comm.barrier()
+    if comm.rank == 0:
+        record = meta | {"step": step, "t": t, "ranks": comm.size, "history": history}
+        _atomic(folder / META, lambda fh: fh.write(json.dumps(record).encode()))
+    comm.barrier()
+    for old in folder.glob(f"state-*.r{comm.rank}.npz"):
+        if old.name != name:
+            old.unlink(missing_ok=True)
+
+
+def read(directory: Path, comm: MPI.Comm, scene_fingerprint: str) -> Checkpoint:
+    """The last checkpoint in ``directory`` (a run's output folder), checked against this
+    scene and rank count; raises SceneError (bad input: exit 2) when it does not fit."""
+    folder = Path(directory) / FOLDER
+    meta = None
+    if comm.rank == 0 and (folder / META).is_file():
+        meta = json.loads((folder / META).read_text())
+    meta = comm.bcast(meta, root=0)
+    if meta is None:
+        raise SceneError("--restart", f"{directory} holds no checkpoint ({folder / META})")
+    if meta["ranks"] != comm.size:
+        raise SceneError(
+            "--restart",
+            f"the checkpoint was written on {meta['ranks']} rank(s); restart it on as many "
+            f"(this run has {comm.size}): each rank's state is in its own mesh partition",
+        )
+    if meta["fingerprint"] != scene_fingerprint:
+        raise SceneError(
+            "--restart",
+            "the checkpoint is of another scene: only analysis.t_end and [output] may change "
+            "for a restart",
+        )
+    with np.load(folder / f"state-{meta['step']:09d}.r{comm.rank}.npz") as data:
+        arrays = {k: np.array(data[k]) for k in data.files}
+    return Checkpoint(meta["step"], meta["t"], arrays, meta["history"], meta)
+
+
+__all__ = ["FOLDER", "Checkpoint", "fingerprint", "read", "write"]

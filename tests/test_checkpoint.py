@@ -1,0 +1,101 @@
+"""Checkpoints and restart of dynamic runs: a run continued from its checkpoint repeats the
+uninterrupted run exactly (the state, the predictor's history and the record), serially and on
+2 ranks; what does not fit is refused before anything is written."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scenes import SWING_TOML, cli
+
+SWING = SWING_TOML.replace("{output}", "checkpoint_every = 5\n")
+
+
+def scene(folder: Path, name: str, t_end: float, ea: float = 1e4, extra: str = "") -> Path:
+    path = folder / f"{name}.toml"
+    path.write_text(SWING.format(t_end=t_end, EA=ea, extra=extra))
+    return path
+
+
+def records(out: Path) -> tuple[dict, np.ndarray]:
+    summary = json.loads((out / "summary.json").read_text())
+    with open(out / "history.csv") as fh:
+        rows = [[float(r[k]) for k in ("t", "total", "tip_x", "tip_y")] for r in csv.DictReader(fh)]
+    return summary, np.array(rows)
+
+
+def check_restart_repeats_the_run(first: Path, full: Path) -> None:
+    restarted, whole = records(first), records(full)
+    assert restarted[0]["restarted"]["step"] == 20
+    assert restarted[0]["time"]["steps"] == whole[0]["time"]["steps"] == 40
+    assert restarted[1].shape == whole[1].shape == (41, 4)
+    assert np.abs(restarted[1] - whole[1]).max() <= 1e-12
+    tips = [np.array(s["tip"]["position"]) for s in (restarted[0], whole[0])]
+    assert np.abs(tips[0] - tips[1]).max() <= 1e-12
+
+
+def test_restart_repeats_the_uninterrupted_run(tmp_path: Path) -> None:
+    """20 steps with checkpoints every 5, then --restart to 40 steps: the history and the
+    final state equal the uninterrupted 40-step run to 1e-12 (measured: bit for bit)."""
+    first, full = tmp_path / "first", tmp_path / "full"
+    proc = cli("run", str(scene(tmp_path, "short", 0.2)), "--out", str(first))
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in (first / "checkpoint").iterdir()) == [
+        "checkpoint.json",
+        "state-000000020.r0.npz",
+    ]
+    proc = cli("run", str(scene(tmp_path, "long", 0.4)), "--restart", str(first))
+    assert proc.returncode == 0, proc.stderr
+    proc = cli("run", str(scene(tmp_path, "long", 0.4)), "--out", str(full))
+    assert proc.returncode == 0, proc.stderr
+    check_restart_repeats_the_run(first, full)
+
+
+def test_what_does_not_fit_is_refused(tmp_path: Path) -> None:
+    """Another scene, a static scene, no checkpoint, checkpoints with generalised-alpha or in
+    statics: exit 2, the key named, the folder untouched."""
+    first = tmp_path / "first"
+    assert cli("run", str(scene(tmp_path, "short", 0.1)), "--out", str(first)).returncode == 0
+    before = sorted(p.name for p in first.iterdir())
+    other = scene(tmp_path, "stiffer", 0.4, ea=2e4)
+    proc = cli("run", str(other), "--restart", str(first))
+    assert proc.returncode == 2 and "another scene" in proc.stderr, proc.stderr
+    assert sorted(p.name for p in first.iterdir()) == before
+    proc = cli("run", str(scene(tmp_path, "long", 0.4)), "--restart", str(tmp_path))
+    assert proc.returncode == 2 and "no checkpoint" in proc.stderr
+    alpha = scene(tmp_path, "alpha", 0.1, extra='integrator = "alpha"')
+    proc = cli("check", str(alpha))
+    assert proc.returncode == 2 and "output.checkpoint_every" in proc.stderr
+    static = tmp_path / "static.toml"
+    static.write_text(
+        "[rod]\nlength = 1.0\nelements = 4\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+        '[[bc]]\nend = "start"\ntype = "clamped"\n[output]\ncheckpoint_every = 2\n'
+    )
+    proc = cli("check", str(static))
+    assert proc.returncode == 2 and "output.checkpoint_every" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.mpi
+def test_restart_on_two_ranks(tmp_path: Path, run_mpi) -> None:
+    """On 2 ranks the restart repeats the uninterrupted 2-rank run to 1e-12; a serial
+    checkpoint restarted on 2 ranks is refused (each rank's state is its partition's)."""
+    first, full, serial = tmp_path / "first", tmp_path / "full", tmp_path / "serial"
+    short, long = scene(tmp_path, "short", 0.2), scene(tmp_path, "long", 0.4)
+
+    def fenics_rods(*args: str) -> None:
+        proc = run_mpi(["-m", "fenics_rods", "run", *args])
+        assert proc.returncode == 0, proc.stderr
+        return proc
+
+    fenics_rods(str(short), "--out", str(first))
+    fenics_rods(str(long), "--restart", str(first))
+    fenics_rods(str(long), "--out", str(full))
+    check_restart_repeats_the_run(first, full)
+    assert cli("run", str(short), "--out", str(serial)).returncode == 0
+    proc = run_mpi(["-m", "fenics_rods", "run", str(long), "--restart", str(serial)])
+    assert proc.returncode == 2 and "1 rank(s)" in proc.stdout + proc.stderr
