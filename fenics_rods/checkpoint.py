@@ -38,7 +38,7 @@ class Checkpoint:
     meta: dict
 
 
-def fingerprint(described: dict) -> str:
+def scene_hash(described: dict) -> str:
     """A hash of a scene's description without what a restart may change (t_end, output)."""
     kept = {k: v for k, v in described.items() if k not in ("output", "source")}
     kept["analysis"] = {k: v for k, v in kept.get("analysis", {}).items() if k != "t_end"}
@@ -107,4 +107,4 @@ def read(directory: Path, comm: MPI.Comm, scene_fingerprint: str) -> Checkpoint:
     return Checkpoint(meta["step"], meta["t"], arrays, meta["history"], meta)
 
 
-__all__ = ["FOLDER", "Checkpoint", "fingerprint", "read", "write"]
+__all__ = ["FOLDER", "Checkpoint", "read", "scene_hash", "write"]

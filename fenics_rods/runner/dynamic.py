@@ -126,7 +126,7 @@ def run_dynamic(
     domain = model.rod.mesh
     inertia = section_inertia(scene, domain)
     velocity = fem.Function(model.space, name="velocity")
-    scene_id = checkpoint.fingerprint(scene.describe())
+    scene_id = checkpoint.scene_hash(scene.describe())
     resumed = checkpoint.read(restart, comm, scene_id) if restart is not None else None
     try:
         ok, message = (True, "") if resumed else initial_state(scene, model, velocity, comm)

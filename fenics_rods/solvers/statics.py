@@ -47,7 +47,11 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
         "snes_rtol": 1e-10,
-        "snes_atol": 1e-12,
+        # no absolute residual test: a residual norm has the scene's units (EI/L^2 is 1e-12
+        # for a rod 1e6 long with EI = 1), so a fixed atol accepted the unsolved start of
+        # small-force scenes after 0 iterations (issue 15's extremes); a start at round-off
+        # is accepted by the round-off bound of RoundOffFloor instead
+        "snes_atol": 0.0,
         # Newton's error after a step of relative size 1e-9 is ~1e-18 (quadratic convergence):
         # this step test ends the iteration at the round-off floor of the residual.
         "snes_stol": 1e-9,
@@ -59,7 +63,12 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         # default nested dissection on this banded matrix); it is sequential, so MUMPS in
         # parallel.
         "pc_factor_mat_solver_type": "petsc" if comm_size == 1 else "mumps",
-    } | ({"pc_factor_mat_ordering_type": "rcm"} if comm_size == 1 else {})
+    } | (
+        # PETSc's LU takes pivots below an absolute 2.2e-14 for zero, but the scene's units
+        # decide the entries' size (EI/h^3 = 1e-18 for h = 1e6, EI = 1): only exact zeros are
+        # singular here (MUMPS's pivot threshold is relative already)
+        {"pc_factor_mat_ordering_type": "rcm", "pc_factor_zeropivot": 0.0} if comm_size == 1 else {}
+    )
 
 
 @dataclass
@@ -321,7 +330,7 @@ class StaticSolver:
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
             saved = u.x.array.copy()
-            if previous is not None:
+            if previous is not None and previous[0] != lam:
                 lam_prev, u_prev = previous
                 u.x.array[:] += (target - lam) / (lam - lam_prev) * (saved - u_prev)
             # the secant predictor is usually the better start even where its residual is

@@ -1,0 +1,73 @@
+"""Scale extremes: the elastica (P L^2/EI = 2) with lengths from 1e-6 to 1e6 and EA L^2/EI from
+1 to 1e12 converges to the shooting reference with the accuracy of its mesh, and the same
+dimensionless answer at every length (unit scaling); one element on more ranks than elements.
+
+Found by this table: with L = 1e6 (EI = 1, so forces of 1e-12) the fixed SNES atol = 1e-12
+accepted the unsolved start after 0 iterations as converged, and PETSc's LU took the entries
+EI/h^3 = 1e-18 for zero pivots; both are scale-free now (fenics_rods.solvers.statics)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scenes import cantilever, solve
+
+from fenics_rods.references import extensible_elastica
+
+#: the elastica's tip error against shooting at 64 elements (measured 1.1e-8 at EA L^2/EI = 1,
+#: 1.1e-9 at 1e4, 5.6e-9 at 1e8 and 1e12: the reduced axial rule near inextensibility)
+ACCURACY_64 = 3e-8
+
+
+def elastica(length: float, slenderness: float, elements: int = 64) -> dict:
+    ei = 1.0
+    data = cantilever(
+        elements,
+        EA=slenderness * ei / length**2,
+        EI=ei,
+        loads=[{"type": "force", "end": "end", "value": [0.0, 2.0 * ei / length**2, 0.0]}],
+        analysis={"load_steps": 4},
+    )
+    data["rod"]["length"] = length
+    return data
+
+
+@pytest.mark.parametrize("slenderness", [1.0, 1e4, 1e12])
+def test_any_length_gives_the_same_dimensionless_elastica(slenderness: float) -> None:
+    ref = extensible_elastica(2.0, slenderness)
+    tips = {}
+    for length in (1e-6, 1.0, 1e6):
+        result = solve(elastica(length, slenderness))
+        tips[length] = np.array(result.summary["tip"]["position"][:2]) / length
+    print(f"EA L^2/EI = {slenderness:g}: tips {tips}")
+    for tip in tips.values():
+        assert np.linalg.norm(tip - [ref.x_tip, ref.y_tip]) < ACCURACY_64
+        assert np.abs(tip - tips[1.0]).max() < 1e-10
+
+
+def test_one_element(tmp_path) -> None:
+    """A single element converges to its coarse answer (8e-3 from the reference at
+    EA L^2/EI = 1e4) at any length."""
+    ref = extensible_elastica(2.0, 1e4)
+    for length in (1e-6, 1e6):
+        result = solve(elastica(length, 1e4, elements=1))
+        tip = np.array(result.summary["tip"]["position"][:2]) / length
+        assert np.linalg.norm(tip - [ref.x_tip, ref.y_tip]) < 1e-2
+
+
+@pytest.mark.mpi
+def test_more_ranks_than_elements(tmp_path, run_mpi) -> None:
+    """One element on 2 ranks gives the serial answer."""
+    scene = tmp_path / "one.toml"
+    scene.write_text(
+        "[rod]\nlength = 1.0\nelements = 1\n[rod.stiffness]\nEA = 1e4\nEI = 1.0\n"
+        '[[bc]]\nend = "start"\ntype = "clamped"\n'
+        '[[load]]\ntype = "force"\nend = "end"\nvalue = [0.0, 2.0, 0.0]\n[output]\npng = false\n'
+    )
+    proc = run_mpi(["-m", "fenics_rods", "run", str(scene), "--out", str(tmp_path / "two")])
+    assert proc.returncode == 0, proc.stderr
+    parallel = json.loads((tmp_path / "two" / "summary.json").read_text())["tip"]["position"]
+    serial = solve(elastica(1.0, 1e4, elements=1)).summary["tip"]["position"]
+    assert np.allclose(parallel, serial, rtol=0, atol=1e-10)
