@@ -334,3 +334,79 @@ def test_torque_work_is_in_the_energy_balance():
     # smooth in time: second differences ~ (omega dt)^2 x amplitude = 0.2 static here, a
     # flip between 0 and 2 psi* would give 4 static
     assert np.abs(np.diff(twist, 2)).max() < 0.5 * static
+
+
+def test_time_dependent_loads_do_their_work():
+    """A hat-shaped tip force and a ramped distributed force (time_factor, piecewise linear):
+    the energy step's balance E - W holds to 1e-10 of the largest energy with W summed over
+    the steps with the factor the step applied (a time-dependent load has no potential)."""
+    data = cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        loads=[
+            {
+                "type": "force",
+                "end": "end",
+                "value": [0.0, 1.0, 0.5],
+                "time_factor": [[0.0, 0.0], [0.5, 1.0], [1.0, 0.0]],
+            },
+            {
+                "type": "distributed_force",
+                "value": [0.0, 0.0, -0.3],
+                "time_factor": [[0.0, 1.0], [2.0, 0.2]],
+            },
+        ],
+        analysis={"type": "dynamic", "t_end": 2.0, "dt": 0.01},
+    )
+    summary, rows = history(data)
+    assert summary["energy"]["balance"].startswith("complete")
+    assert summary["energy"]["max_relative_drift"] < 1e-10
+    assert max(r["kinetic"] for r in rows) > 0.1  # the loads did set it moving
+
+
+def test_a_slow_ramp_follows_the_static_deflection():
+    """A tip force ramped over 20 periods (then held): the tip follows the static beam
+    deflection f(t) P L^3/3EI, to 2 % at half and at full load (the ramp's residual
+    oscillation is ~1/(2 pi 20) of it)."""
+    force = 1e-3
+    ramp = 20 * T1
+    data = cantilever(
+        16,
+        rod={"inertia": {"rhoA": 1.0}},
+        loads=[
+            {
+                "type": "force",
+                "end": "end",
+                "value": [0.0, force, 0.0],
+                "time_factor": [[0.0, 0.0], [ramp, 1.0]],
+            }
+        ],
+        analysis={"type": "dynamic", "t_end": ramp, "dt": T1 / 20},
+    )
+    summary, rows = history(data)
+    static = force / 3.0
+    half = min(rows, key=lambda r: abs(r["t"] - ramp / 2))
+    assert half["tip_y"] == pytest.approx(0.5 * static, rel=0.02)
+    assert rows[-1]["tip_y"] == pytest.approx(static, rel=0.02)
+
+
+def test_time_factor_is_checked():
+    from fenics_rods.errors import SceneError
+
+    load = {"type": "force", "end": "end", "value": [0.0, 1.0, 0.0]}
+    with pytest.raises(SceneError, match="dynamic") as err:
+        parse_scene(cantilever(4, loads=[load | {"time_factor": [[0.0, 0.0], [1.0, 1.0]]}]))
+    assert err.value.key == "load[0].time_factor"
+    dynamic = {"type": "dynamic", "t_end": 0.1, "dt": 0.01}
+    for bad, key in (
+        ([[0.0, 0.0], [0.0, 1.0]], "load[0].time_factor[1]"),
+        ([[0.0, float("nan")]], "load[0].time_factor[0][1]"),
+        ([1.0, 2.0], "load[0].time_factor[0]"),
+        ([], "load[0].time_factor"),
+    ):
+        data = cantilever(
+            4, loads=[load | {"time_factor": bad}], analysis=dynamic, rod={"inertia": {"rhoA": 1}}
+        )
+        with pytest.raises(SceneError) as err:
+            parse_scene(data)
+        assert err.value.key == key, (bad, err.value.key)

@@ -105,6 +105,12 @@ class RodModel(InertiaForms):
         self.basis = fem.Function(elements.rotation_space(domain), name="T")
         self.basis.x.array.reshape(-1, 9)[:] = completed.ravel()
         self.load_factor = fem.Constant(domain, default_scalar_type(0.0))
+        #: time-dependent loads (dynamic runs): id(spec) -> (spec, its factor f(t))
+        self.time_factors = {
+            id(spec): (spec, fem.Constant(domain, default_scalar_type(spec.factor(0.0))))
+            for spec in self.load_specs
+            if getattr(spec, "time_factor", None) is not None
+        }
         measures = RodMeasures(rod, quadrature.degree)
         self.dx, self.dx_vertex, self.at_point = measures.dx, measures.vertex, measures.at_point
 
@@ -200,6 +206,7 @@ class RodModel(InertiaForms):
         dr_nodal = ufl.derivative(line.r_nodal, self.u, v)
         work = fem.Constant(domain, default_scalar_type(0.0)) * v[0] * dx
         for spec in specs:
+            lam = self.scale(spec)
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
             if spec.type == "force":
                 work += self.at_point(spec, loads.force_work(lam * value, dr_nodal))
@@ -220,14 +227,29 @@ class RodModel(InertiaForms):
         self.basis.x.scatter_forward()
 
     def prescribe(self, *times: float) -> None:
-        """Move shaken supports to their position at ``times`` (averaged over two times)."""
+        """Move shaken supports to their position at ``times`` and set time-dependent loads to
+        their factor there (both averaged over two times: the energy step's midpoint)."""
         for support in self.supports.values():
             support.shake(list(times), self.frame_matrix, self.offset_point)
+        for spec, factor in self.time_factors.values():
+            factor.value = sum(spec.factor(t) for t in times) / len(times)
+
+    def scale(self, spec: LoadSpec) -> ufl.core.expr.Expr:
+        """The factor a load is applied with: lambda, times f(t) for a time-dependent load."""
+        timed = self.time_factors.get(id(spec))
+        return self.load_factor if timed is None else self.load_factor * timed[1]
+
+    def timed(self, spec: LoadSpec) -> bool:
+        """Whether a load varies in time (its work is then summed over the steps, it has no
+        potential)."""
+        return id(spec) in self.time_factors
 
     @property
     def shaken(self) -> bool:
-        """Whether any support has a prescribed motion."""
-        return any(s.amplitude is not None for s in self.supports.values())
+        """Whether anything is prescribed in time: a support's motion or a load's factor."""
+        return bool(self.time_factors) or any(
+            s.amplitude is not None for s in self.supports.values()
+        )
 
     @property
     def loaded(self) -> bool:

@@ -82,6 +82,7 @@ class FourFieldModel(RodModel):
         for spec in self.load_specs:
             if spec.type in FORCES:
                 continue
+            lam = self.scale(spec)
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
             if spec.type == "moment":
                 w = loads.bending_moment_work(lam * value, line.r_s_nodal, dr_s_nodal)
@@ -102,7 +103,7 @@ class FourFieldModel(RodModel):
             return work
         domain, lam, psi = self.rod.mesh, self.load_factor, self.u[self.layout.psi]
         for spec in self.load_specs:
-            if spec.type not in ("torque", "distributed_torque"):
+            if spec.type not in ("torque", "distributed_torque") or self.timed(spec):
                 continue
             value = fem.Constant(domain, default_scalar_type(spec.value))
             if spec.type == "torque":

@@ -134,6 +134,25 @@ class InertiaForms:
             [*self.jacobian_forms, inertial_jacobian],
         )
 
+    def timed_potentials(self) -> list[tuple[object, ufl.Form]]:
+        """(spec, Phi) of each time-dependent force: Phi = F.(r - r0) with the load's value
+        as given (no lambda, no f(t)), so that its work over a step is f_step (Phi_1 - Phi_0)
+        (the runner sums it; such a load has no potential of its own)."""
+        domain, dx = self.rod.mesh, self.dx()
+        x = ufl.SpatialCoordinate(domain)
+        out = []
+        for spec in self.load_specs:
+            if not self.timed(spec) or spec.type not in ("force", "distributed_force", "gravity"):
+                continue
+            value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
+            if spec.type == "force":
+                out.append((spec, self.at_point(spec, ufl.dot(value, self.line.r_nodal - x))))
+                continue
+            if spec.type == "gravity":
+                value = fem.Constant(domain, default_scalar_type(self.mass_per_length)) * value
+            out.append((spec, ufl.dot(value, self.line.r - x) * self.line.jacobian * dx))
+        return out
+
     def work_of_dead_forces(self) -> ufl.Form:
         """int f.(r - r0) + sum F.(r(end) - r0(end)): the work of the dead forces (at lambda)."""
         domain = self.rod.mesh
@@ -142,8 +161,8 @@ class InertiaForms:
         lam = self.load_factor
         work = fem.Constant(domain, default_scalar_type(0.0)) * dx
         for spec in self.load_specs:
-            if spec.type not in ("force", "distributed_force", "gravity"):
-                continue
+            if spec.type not in ("force", "distributed_force", "gravity") or self.timed(spec):
+                continue  # a time-dependent load has no potential: its work is summed
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
             if spec.type == "force":
                 work += self.at_point(spec, lam * ufl.dot(value, self.line.r_nodal - x))

@@ -225,6 +225,7 @@ class MixedModel(RodModel):
         for spec in self.load_specs:
             if spec.type in FORCES:
                 continue
+            lam = self.scale(spec)
             if spec.type == "moment":
                 value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
                 follower = bool(getattr(spec, "follower", False))

@@ -40,12 +40,28 @@ class _Energies:
                 ("work", model.work_of_dead_forces()),
             )
         }
+        self.timed = [
+            (spec, fem.form(form, jit_options=model.jit_options))
+            for spec, form in model.timed_potentials()
+        ]
+        self.timed_work = 0.0
+        self.last: tuple[float, list[float]] | None = None
 
-    def __call__(self) -> dict[str, float]:
-        out = {
-            k: self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
-            for k, f in self.forms.items()
-        }
+    def _value(self, form: fem.Form) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
+
+    def __call__(self, t: float) -> dict[str, float]:
+        """The energies at time t; the work of time-dependent loads is summed from the last
+        call on with the trapezoid of their factor, the work the energy step does with them
+        (fenics_rods.models.base: prescribe)."""
+        out = {k: self._value(f) for k, f in self.forms.items()}
+        for k, (spec, form) in enumerate(self.timed):
+            phi = self._value(form)
+            if self.last is not None:
+                t0, phis = self.last
+                self.timed_work += 0.5 * (spec.factor(t0) + spec.factor(t)) * (phi - phis[k])
+        self.last = (t, [self._value(f) for _, f in self.timed])
+        out["work"] += self.timed_work
         out["total"] = out["kinetic"] + out["potential"] - out["work"]
         return out
 
@@ -197,13 +213,14 @@ def run_dynamic(
         tip = state["position"]
         history.append(
             {"t": t}
-            | energies()
+            | energies(t)
             | {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2], "tip_twist": state["twist"]}
             | {"newton_iterations": its}
         )
 
     if resumed is not None:
         history.extend(resumed.history)
+        energies.timed_work, energies.last = resumed.meta["timed"]
     else:
         record(0.0, 0)
     rejected, stepping = 0, Stopwatch(clock)
@@ -229,7 +246,7 @@ def run_dynamic(
                     k * an.dt,
                     integrator.state(),
                     history,
-                    {"fingerprint": scene_id},
+                    {"fingerprint": scene_id, "timed": [energies.timed_work, energies.last]},
                 )
             if writer is not None and (k % an.output_every == 0 or signum):
                 writer.write(k * an.dt)
@@ -248,7 +265,14 @@ def run_dynamic(
     solve = stepping.read()  # the stepping without the forms it compiled on the way
     # dead moments have no potential in 3D (and the plane's angle potential is left out): the
     # balance E + W is then incomplete, and its drift is not reported as if it were one
-    unbalanced = sorted({ld.type for ld in scene.loads if ld.type == "moment"})
+    unbalanced = sorted(
+        {
+            ld.type if ld.type == "moment" else f"time-dependent {ld.type}"
+            for ld in scene.loads
+            if ld.type == "moment"
+            or (ld.time_factor is not None and ld.type in ("torque", "distributed_torque"))
+        }
+    )
     e = np.array([row["total"] for row in history])
     # relative to |E0|, or to the largest kinetic energy when E0 = 0 (a rod released from its
     # reference state, set moving by gravity: a swinging pendulum)

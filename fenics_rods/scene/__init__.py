@@ -155,6 +155,18 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             "is for static and modal scenes (the contact force is recovered from the balance "
             "of forces at equilibrium); remove it or set it to false for a dynamic scene",
         )
+    for k, load in enumerate(loads):
+        if load.time_factor is not None and analysis.type != "dynamic":
+            raise SceneError(
+                f"load[{k}].time_factor",
+                'is a factor over time: it is used only with analysis.type = "dynamic" (the '
+                "load factor of a static path is analysis.load_steps)",
+            )
+    for k, load in enumerate(initial.loads):
+        if load.time_factor is not None:
+            raise SceneError(
+                f"initial.load[{k}].time_factor", "the initial static state has no time"
+            )
     every_load = loads + initial.loads
     check_points(rod, bcs, every_load, output.resultants)
     if initial != Initial() and analysis.type != "dynamic":

@@ -184,6 +184,22 @@ class Load:
     value: Vec3 | float
     follower: bool = False
     at: float | None = None
+    #: dynamic runs: the load's factor f(t), piecewise linear through (t_k, f_k), holding the
+    #: first value before the first time and the last after the last; None: f = 1
+    time_factor: tuple[tuple[float, float], ...] | None = None
+
+    def factor(self, t: float) -> float:
+        """f(t) of :attr:`time_factor` (1 without one)."""
+        if self.time_factor is None:
+            return 1.0
+        times = [p[0] for p in self.time_factor]
+        values = [p[1] for p in self.time_factor]
+        if t <= times[0]:
+            return values[0]
+        for (t0, f0), (t1, f1) in zip(self.time_factor, self.time_factor[1:], strict=False):
+            if t <= t1:
+                return f0 + (f1 - f0) * (t - t0) / (t1 - t0)
+        return values[-1]
 
 
 @dataclass(frozen=True, slots=True)

@@ -67,7 +67,7 @@ _BC_TARGETS = {
     "motion": (("clamped", "pinned"), "can be shaken"),
     "slide": (("clamped", "pinned"), "can slide along its axis"),
 }
-_LOAD_KEYS = ("type", "end", "value", "at", "follower")
+_LOAD_KEYS = ("type", "end", "value", "at", "follower", "time_factor")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
@@ -232,8 +232,37 @@ def parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
             raise SceneError(f"{key}.follower", f"must be true or false, got {show(follower)}")
         if "follower" in table and kind != "moment":
             raise SceneError(f"{key}.follower", f"is used only with a moment, not a {kind}")
-        loads.append(Load(type=kind, end=end, value=load_value, follower=follower, at=at))
+        factor = None
+        if "time_factor" in table:
+            factor = _time_factor(table["time_factor"], f"{key}.time_factor")
+        loads.append(
+            Load(
+                type=kind,
+                end=end,
+                value=load_value,
+                follower=follower,
+                at=at,
+                time_factor=factor,
+            )
+        )
     return tuple(loads)
+
+
+def _time_factor(value: object, key: str) -> tuple[tuple[float, float], ...]:
+    """[[t0, f0], [t1, f1], ...]: finite pairs, times strictly increasing."""
+    what = "a list of [t, f] pairs of finite numbers with increasing times"
+    if not isinstance(value, list) or not value:
+        raise SceneError(key, f"must be {what}, got {show(value)}")
+    pairs = []
+    for i, pair in enumerate(value):
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise SceneError(f"{key}[{i}]", f"must be a pair [t, f], got {show(pair)}")
+        t = read_real(pair[0], f"{key}[{i}][0]", "a finite time", math.isfinite)
+        f = read_real(pair[1], f"{key}[{i}][1]", "a finite factor", math.isfinite)
+        if pairs and t <= pairs[-1][0]:
+            raise SceneError(f"{key}[{i}]", f"times must increase: {t} after {pairs[-1][0]}")
+        pairs.append((t, f))
+    return tuple(pairs)
 
 
 def parse_effects(value: object) -> Effects:
