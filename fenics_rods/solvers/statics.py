@@ -47,10 +47,8 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
         "snes_rtol": 1e-10,
-        # no absolute residual test: a residual norm has the scene's units (EI/L^2 is 1e-12
-        # for a rod 1e6 long with EI = 1), so a fixed atol accepted the unsolved start of
-        # small-force scenes after 0 iterations (issue 15's extremes); a start at round-off
-        # is accepted by the round-off bound of RoundOffFloor instead
+        # no absolute test: a residual has the scene's units (docs/NOTES.md: a fixed atol
+        # accepted an unsolved start); RoundOffFloor accepts a start at round-off
         "snes_atol": 0.0,
         # Newton's error after a step of relative size 1e-9 is ~1e-18 (quadratic convergence):
         # this step test ends the iteration at the round-off floor of the residual.
@@ -64,9 +62,8 @@ def default_options(comm_size: int) -> dict[str, str | int | float]:
         # parallel.
         "pc_factor_mat_solver_type": "petsc" if comm_size == 1 else "mumps",
     } | (
-        # PETSc's LU takes pivots below an absolute 2.2e-14 for zero, but the scene's units
-        # decide the entries' size (EI/h^3 = 1e-18 for h = 1e6, EI = 1): only exact zeros are
-        # singular here (MUMPS's pivot threshold is relative already)
+        # PETSc's LU's zero-pivot test is absolute, the entries' size the scene's units': only
+        # exact zeros are singular (MUMPS's threshold is relative already)
         {"pc_factor_mat_ordering_type": "rcm", "pc_factor_zeropivot": 0.0} if comm_size == 1 else {}
     )
 
