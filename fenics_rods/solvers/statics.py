@@ -2,13 +2,9 @@
 
 The solver sees only the :class:`~fenics_rods.models.contract.StaticModel` contract.
 
-Defaults chosen by measurement on the elastica (docs/NOTES.md): Newton with the
-``basic`` line search (full steps) converged from the straight state in one load step, while
-``bt``, ``cp`` and ``newtontr`` stalled on the huge axial residual of the first step. The
-residual floor of this fourth-order problem grows with the element count (1e-9 at 64 cells,
-1e-5 at 1024), so convergence is also accepted on a small Newton step (``snes_stol``); PETSc's
-default divergence test (residual growth by 1e4) stops the first step from the straight state,
-so it is lifted (``-1`` would read as "default" in PETSc 3.25).
+Defaults chosen by measurement (docs/NOTES.md): full Newton steps (``basic`` line search:
+the others stalled on the first step's axial residual), convergence also on a small Newton
+step (the residual's round-off floor grows with the mesh), and PETSc's divergence test lifted.
 """
 
 from __future__ import annotations
