@@ -18,6 +18,7 @@ from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
 from fenics_rods.runner.build import build_model, section_inertia, static_solver
 from fenics_rods.runner.files import commit_files
+from fenics_rods.runner.momenta import Momenta, drifts
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
@@ -116,10 +117,30 @@ def initial_state(
     values = velocity.x.array.reshape(-1, model.layout.block_size)
     if init.velocity is not None:
         values[:, model.layout.rho] = model.frame_matrix.T @ np.asarray(init.velocity)
+    if init.angular_velocity is not None:
+        values += rigid_rotation_rate(model, np.asarray(init.angular_velocity), init.center)
     for support in model.supports.values():  # supports rest, or move as prescribed
         values[support.blocks, model.layout.rho] = model.frame_matrix.T @ support.velocity(0.0)
     velocity.x.scatter_forward()
     return True, ""
+
+
+def rigid_rotation_rate(model: RodModel, omega: np.ndarray, center) -> np.ndarray:
+    """The nodal velocity of a rigid rotation at rate omega about ``center``: every nodal
+    vector turns, rho' = Q^T (omega x (r - c)), q' = T^T (omega x T q), a' = omega x a
+    (the twist rate and psi do not change)."""
+    lay = model.layout
+    u = model.u.x.array.reshape(-1, lay.block_size)
+    out = np.zeros_like(u)
+    Q = model.frame_matrix
+    r = model.offset_point + u[:, lay.rho] @ Q.T
+    out[:, lay.rho] = np.cross(omega, r - np.asarray(center)) @ Q
+    basis = model.basis.x.array.reshape(-1, 3, 3)[:, :, : lay.dim]
+    slope = np.einsum("nij,nj->ni", basis, u[:, lay.q])
+    out[:, lay.q] = np.einsum("nji,nj->ni", basis, np.cross(omega, slope))
+    if lay.with_frame:
+        out[:, lay.a] = np.cross(omega, u[:, lay.a])
+    return out
 
 
 def run_dynamic(
@@ -198,6 +219,7 @@ def run_dynamic(
     if resumed is not None:
         integrator.restore(resumed.arrays)
     energies = _Energies(model, velocity, inertia)
+    momenta = Momenta(model, velocity, inertia)
     stage = io.StagedOutput(Path(out_dir), comm) if out_dir is not None else None
     writer = None
     first = resumed.step if resumed is not None else 0
@@ -215,6 +237,7 @@ def run_dynamic(
             {"t": t}
             | energies(t)
             | {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2], "tip_twist": state["twist"]}
+            | momenta()
             | {"newton_iterations": its}
         )
 
@@ -296,6 +319,7 @@ def run_dynamic(
             if unbalanced
             else {"balance": "complete: the work of every load is in it"}
         ),
+        "momentum": drifts(history),
         "newton_iterations": int(sum(row["newton_iterations"] for row in history)),
         "wall_time_s": {"total": 0.0, "jit": 0.0, "solve": solve},
     }

@@ -55,6 +55,8 @@ from fenics_rods.scene.values import (
     SolverValue,
     Vec3,
     check_keys,
+    cross,
+    norm,
     show,
 )
 
@@ -207,6 +209,15 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         inertia=resolve_inertia(rod, effects, analysis, principle, torsion),
     )
     check_motion(rod, bcs, every_load, effects, analysis, principle, scene.inertia)
+    omega = initial.angular_velocity
+    if omega is not None and scene.plane_normal is not None:
+        n = scene.plane_normal
+        if norm(cross(omega, n)) > 1e-12 * max(norm(omega), 1e-300):
+            raise SceneError(
+                "initial.angular_velocity",
+                f"the scene is solved in the plane normal to {show(n)}: a rotation must be "
+                "about that normal (or set effects.planar = false)",
+            )
     if output.checkpoint_every is not None and analysis.integrator != "energy":
         raise SceneError(
             "output.checkpoint_every",

@@ -263,6 +263,9 @@ class Initial:
         mode: release in the shape of this vibration mode (1 = first) about the initial
             state (the reference, or the pre-stressed static state), or None.
         amplitude: the largest nodal displacement of that mode shape.
+        angular_velocity: a rigid rotation's rate omega added to the velocity: v = omega x
+            (r - center), the sections turning with it, or None.
+        center: the point the rigid rotation is about (default the origin).
     """
 
     state: str = "reference"
@@ -270,6 +273,8 @@ class Initial:
     velocity: Vec3 | None = None
     mode: int | None = None
     amplitude: float | None = None
+    angular_velocity: Vec3 | None = None
+    center: Vec3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)

@@ -55,7 +55,7 @@ TOP_KEYS = (
     "output",
     "reference",  # read by fenics_rods.scene.reference (used by `fenics-rods study`)
 )
-_INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude")
+_INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude", "angular_velocity", "center")
 _BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion", "slide")
 _MOTION_KEYS = ("amplitude", "frequency")
 #: [[bc]] targets: the support types that may have them, and what they do
@@ -187,7 +187,23 @@ def parse_initial(value: object) -> Initial:
         )
     elif "amplitude" in table:
         raise SceneError("initial.amplitude", "is used only with initial.mode")
-    return Initial(state=state, loads=loads, velocity=velocity, mode=mode, amplitude=amplitude)
+    omega = None
+    if "angular_velocity" in table:
+        omega = read_vector(table["angular_velocity"], "initial.angular_velocity")
+    center = (0.0, 0.0, 0.0)
+    if "center" in table:
+        if omega is None:
+            raise SceneError("initial.center", "is used only with initial.angular_velocity")
+        center = read_vector(table["center"], "initial.center")
+    return Initial(
+        state=state,
+        loads=loads,
+        velocity=velocity,
+        mode=mode,
+        amplitude=amplitude,
+        angular_velocity=omega,
+        center=center,
+    )
 
 
 def parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
