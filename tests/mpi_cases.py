@@ -204,6 +204,28 @@ CASES["greenhill_critical"] = (
 )
 
 
+# a free rod set tumbling (initial angular velocity) under a time-dependent distributed force:
+# its momenta and energy balance
+CASES["tumbling_timed"] = (
+    cantilever(
+        16,
+        bc=[],
+        rod={"inertia": {"rhoA": 2.0}},
+        effects={"inertia": "translational"},
+        loads=[
+            {
+                "type": "distributed_force",
+                "value": [0.0, 0.0, 0.5],
+                "time_factor": [[0.0, 0.0], [0.1, 1.0], [0.2, 0.0]],
+            }
+        ],
+        analysis={"type": "dynamic", "t_end": 0.3, "dt": 0.005},
+        initial={"angular_velocity": [0.0, 0.5, 2.0], "center": [0.5, 0.0, 0.0]},
+    ),
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -219,7 +241,10 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "omega": result.summary.get("modes", {}).get("omega"),
         "resultants": result.summary.get("resultants"),
         "stability": result.summary.get("stability"),
-        "tip_history": [[r["tip_x"], r["tip_y"], r["tip_z"], r["total"]] for r in result.history]
+        "tip_history": [
+            [r["tip_x"], r["tip_y"], r["tip_z"], r["total"], r["p_z"], r["L_x"], r["L_z"]]
+            for r in result.history
+        ]
         if "total" in (result.history or [{}])[0]
         else None,
     }
