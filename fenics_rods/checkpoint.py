@@ -102,8 +102,16 @@ def read(directory: Path, comm: MPI.Comm, scene_fingerprint: str) -> Checkpoint:
             "the checkpoint is of another scene: only analysis.t_end and [output] may change "
             "for a restart",
         )
-    with np.load(folder / f"state-{meta['step']:09d}.r{comm.rank}.npz") as data:
-        arrays = {k: np.array(data[k]) for k in data.files}
+    state = folder / f"state-{meta['step']:09d}.r{comm.rank}.npz"
+    try:
+        with np.load(state) as data:
+            arrays = {k: np.array(data[k]) for k in data.files}
+        problem = None
+    except (OSError, ValueError) as err:  # removed or damaged by hand: refused, not a traceback
+        problem = f"{state} cannot be read ({err})"
+    problem = comm.allreduce([problem] if problem else [], op=MPI.SUM)
+    if problem:
+        raise SceneError("--restart", f"the checkpoint is incomplete: {problem[0]}")
     return Checkpoint(meta["step"], meta["t"], arrays, meta["history"], meta)
 
 

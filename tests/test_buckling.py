@@ -162,3 +162,15 @@ def test_prebuckling_rotation_is_refused_not_answered() -> None:
     assert not result.converged
     assert "buckling" not in result.summary
     assert "critical_points" in result.summary["message"]
+
+
+def test_cell_orientation_does_not_change_the_critical_loads() -> None:
+    """Cells of alternating orientation give the forward mesh's load factors to 1e-10."""
+    from fenics_rods.runner import run
+    from fenics_rods.scene import parse_scene
+
+    factors = [
+        run(parse_scene(column("clamped-pinned", 32)), orientation=o).summary["buckling"]
+        for o in ("forward", "alternate")
+    ]
+    assert factors[1]["load_factors"] == pytest.approx(factors[0]["load_factors"], rel=1e-10)

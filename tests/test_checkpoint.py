@@ -67,6 +67,10 @@ def test_what_does_not_fit_is_refused(tmp_path: Path) -> None:
     assert sorted(p.name for p in first.iterdir()) == before
     proc = cli("run", str(scene(tmp_path, "long", 0.4)), "--restart", str(tmp_path))
     assert proc.returncode == 2 and "no checkpoint" in proc.stderr
+    state = next((first / "checkpoint").glob("state-*.npz"))
+    state.rename(state.with_suffix(".moved"))
+    proc = cli("run", str(scene(tmp_path, "long", 0.4)), "--restart", str(first))
+    assert proc.returncode == 2 and "incomplete" in proc.stderr, proc.stderr
     alpha = scene(tmp_path, "alpha", 0.1, extra='integrator = "alpha"')
     proc = cli("check", str(alpha))
     assert proc.returncode == 2 and "output.checkpoint_every" in proc.stderr

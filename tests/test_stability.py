@@ -198,3 +198,15 @@ def test_critical_point_files(tmp_path) -> None:
     assert (out / "critical_modes.xdmf").exists() and (out / "critical_modes.h5").exists()
     header = (out / "history.csv").read_text().splitlines()[0]
     assert "negative_eigenvalues" in header
+
+
+def test_critical_point_does_not_depend_on_the_load_steps() -> None:
+    """The same column stepped in 10 or 7 load steps (other brackets) locates the same
+    critical load factor to 1e-9."""
+    found = []
+    for steps in (10, 7):
+        data = column(1.39, planar=False)
+        data["analysis"] |= {"load_steps": steps, "stability": "steps"}
+        (point,) = quietly(data).summary["critical_points"]
+        found.append(point["load_factor"])
+    assert found[1] == pytest.approx(found[0], rel=1e-9)

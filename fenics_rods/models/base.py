@@ -38,12 +38,16 @@ FORCES = ("force", "distributed_force", "gravity")
 
 
 class LoadSpec(Protocol):
-    """A load: type, end or arc length ``at`` (point loads) and value (vector or scalar)."""
+    """A load: type, end or arc length ``at`` (point loads), value (vector or scalar), and
+    its factor over time (dynamic runs; ``time_factor`` None: f = 1)."""
 
     type: str
     end: str | None
     value: tuple[float, float, float] | float
     at: float | None
+    time_factor: tuple[tuple[float, float], ...] | None
+
+    def factor(self, t: float) -> float: ...
 
 
 class RodModel(InertiaForms):
@@ -312,9 +316,13 @@ class RodModel(InertiaForms):
 
     def nodal_slopes(self) -> np.ndarray:
         """r' = T q at every local vertex (owned and ghost), shape (n, 3)."""
-        values = self.u.x.array.reshape(-1, self.layout.block_size)
-        basis = self.basis.x.array.reshape(-1, 3, 3)[:, :, : self.layout.dim]
-        return np.einsum("nij,nj->ni", basis, values[:, self.layout.q])
+        return self.slopes_of(self.u.x.array.reshape(-1, self.layout.block_size))
+
+    def slopes_of(self, blocks: np.ndarray) -> np.ndarray:
+        """T q of the first len(blocks) local vertices' blocks of any nodal array (a state, a
+        rate, a momentum): the slope part in global coordinates, shape (n, 3)."""
+        basis = self.basis.x.array.reshape(-1, 3, 3)[: blocks.shape[0], :, : self.layout.dim]
+        return np.einsum("nij,nj->ni", basis, blocks[:, self.layout.q])
 
     def nodal_arrays(self) -> dict[str, np.ndarray]:
         """Owned vertex values: arc length S, position r (n, 3), twist psi and director d."""

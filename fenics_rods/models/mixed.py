@@ -197,8 +197,7 @@ class MixedModel(RodModel):
         """
         bs, lay = self.layout.block_size, self.layout
         new = (x.array_r - y.array_r).reshape(-1, bs)
-        basis = self.basis.x.array.reshape(-1, 3, 3)[: new.shape[0]]
-        axis = gauge_axis(np.einsum("nij,nj->ni", basis, new[:, lay.q]), new[:, lay.a])
+        axis = gauge_axis(self.slopes_of(new), new[:, lay.a])
         if axis is None:
             return False  # a blown-up iterate: left to the solver's tests
         step = y.array.reshape(-1, bs)

@@ -56,12 +56,12 @@ class _Energies:
         call on with the trapezoid of their factor, the work the energy step does with them
         (fenics_rods.models.base: prescribe)."""
         out = {k: self._value(f) for k, f in self.forms.items()}
-        for k, (spec, form) in enumerate(self.timed):
-            phi = self._value(form)
-            if self.last is not None:
-                t0, phis = self.last
-                self.timed_work += 0.5 * (spec.factor(t0) + spec.factor(t)) * (phi - phis[k])
-        self.last = (t, [self._value(f) for _, f in self.timed])
+        phis = [self._value(form) for _, form in self.timed]
+        if self.last is not None:
+            t0, before = self.last
+            for (spec, _), phi, phi0 in zip(self.timed, phis, before, strict=True):
+                self.timed_work += 0.5 * (spec.factor(t0) + spec.factor(t)) * (phi - phi0)
+        self.last = (t, phis)
         out["work"] += self.timed_work
         out["total"] = out["kinetic"] + out["potential"] - out["work"]
         return out
@@ -136,8 +136,7 @@ def rigid_rotation_rate(model: RodModel, omega: np.ndarray, center) -> np.ndarra
     r = model.offset_point + u[:, lay.rho] @ Q.T
     out[:, lay.rho] = np.cross(omega, r - np.asarray(center)) @ Q
     basis = model.basis.x.array.reshape(-1, 3, 3)[:, :, : lay.dim]
-    slope = np.einsum("nij,nj->ni", basis, u[:, lay.q])
-    out[:, lay.q] = np.einsum("nji,nj->ni", basis, np.cross(omega, slope))
+    out[:, lay.q] = np.einsum("nji,nj->ni", basis, np.cross(omega, model.slopes_of(u)))
     if lay.with_frame:
         out[:, lay.a] = np.cross(omega, u[:, lay.a])
     return out

@@ -36,11 +36,9 @@ class Momenta:
         p = vec.array.reshape(-1, lay.block_size)[:nloc]
         u = model.u.x.array.reshape(-1, lay.block_size)[:nloc]
         Q = model.frame_matrix
-        basis = model.basis.x.array.reshape(-1, 3, 3)[:nloc, :, : lay.dim]
         r = model.offset_point + u[:, lay.rho] @ Q.T
         p_r = p[:, lay.rho] @ Q.T
-        slope = np.einsum("nij,nj->ni", basis, u[:, lay.q])
-        p_slope = np.einsum("nij,nj->ni", basis, p[:, lay.q])
+        slope, p_slope = model.slopes_of(u), model.slopes_of(p)
         angular = np.cross(r, p_r) + np.cross(slope, p_slope)
         if lay.with_frame:
             angular += np.cross(u[:, lay.a], p[:, lay.a])

@@ -18,6 +18,12 @@ slopes, twist and carriers as they are. The truncation is then of relative order
 STATE_STEP^4 and the round-off of the differences (the axial stiffness EA cancels in them)
 small against it (measured in docs/NOTES.md).
 
+It is defined for a pre-buckling state whose sections do not turn (w has no rotation:
+ROTATION_FREE). Where they turn, the tangent in these absolute nodal coordinates changes with
+the rotation itself, and the pencil's eigenvalues are spurious (docs/NOTES.md): such a scene
+is refused, not answered, and the critical points on the path (fenics_rods.solvers.critical)
+are the answer for it.
+
 The pencil (K0, -K1) is solved by shift-and-invert about 0 (only K0, positive definite at a
 supported stress-free state, is factorised): the eigenvalues nearest 0 are the critical load
 factors nearest the reference; a negative one is that of the loads reversed. -K1 is
@@ -38,6 +44,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_rods.errors import ConvergenceError
+from fenics_rods.solvers.critical import residual_rate
 from fenics_rods.solvers.modal import eigenpairs
 from fenics_rods.solvers.statics import StaticSolver
 
@@ -48,8 +55,6 @@ log = logging.getLogger(__name__)
 ROTATION_FREE = 1e-9
 #: how far the difference steps move the state along w (module docstring)
 STATE_STEP = 1e-3
-#: the central difference of the residual in the load factor (exact for dead loads)
-RATE_STEP = 1e-4
 
 
 @dataclass
@@ -70,7 +75,7 @@ class LinearBuckling:
     """Linear buckling of the state in ``static.model.u`` (the reference, load factor 0).
 
     Args:
-        static: a static solver of the model (its Newton finds the path states).
+        static: a static solver of the model (its residual, Jacobian and load factor).
         count: how many critical load factors.
         petsc_options: eigensolver options under the prefix rods_modal_.
     """
@@ -91,24 +96,18 @@ class LinearBuckling:
 
     def _rate(self, K0: PETSc.Mat, u0: PETSc.Vec) -> PETSc.Vec:
         """w = du/dlambda at the reference: K0 w = -dR/dlambda (module docstring)."""
-        model, snes = self.static.model, self.static.snes
-        plus, minus, w = u0.duplicate(), u0.duplicate(), u0.duplicate()
-        model.set_load_factor(RATE_STEP)
-        snes.computeFunction(u0, plus)
-        model.set_load_factor(-RATE_STEP)
-        snes.computeFunction(u0, minus)
-        plus.axpy(-1.0, minus)
-        plus.scale(-1.0 / (2 * RATE_STEP))
+        rate = residual_rate(self.static)
+        rate.scale(-1.0)
+        w = u0.duplicate()
         ksp = PETSc.KSP().create(K0.comm)
         ksp.setOperators(K0)
         ksp.setType("preonly")
         ksp.getPC().setType("lu")
         ksp.getPC().setFactorSolverType("mumps" if K0.comm.size > 1 else "petsc")
-        ksp.solve(plus, w)
+        ksp.solve(rate, w)
         reason = ksp.getConvergedReason()
         ksp.destroy()
-        plus.destroy()
-        minus.destroy()
+        rate.destroy()
         if reason < 0:
             w.destroy()
             raise ConvergenceError(
@@ -116,19 +115,6 @@ class LinearBuckling:
                 f"(reason {reason}); the supports must hold the unloaded rod"
             )
         return w
-
-    def _onto_gauge(self, x: PETSc.Vec) -> None:
-        """Move the state x onto the model's gauge (its ``correct_step`` on the update x - 0),
-        so that the line u0 + s w becomes a curve of equivalent states with the same tangent
-        w: the tangent's derivative is then that of the physical state, not of the gauge."""
-        correct = getattr(self.static.model, "correct_step", None)
-        if correct is None:
-            return
-        y = x.duplicate()
-        y.zeroEntries()
-        if correct(x, y):
-            x.axpy(-1.0, y)
-        y.destroy()
 
     def _derivative(self, K0: PETSc.Mat, w: PETSc.Vec, u0: PETSc.Vec, t: float) -> PETSc.Mat:
         """K1 by the five-point difference along u0 + s w (module docstring)."""
@@ -139,7 +125,6 @@ class LinearBuckling:
         try:
             for s, weight in weights.items():
                 u.x.petsc_vec.waxpy(s, w, u0)
-                self._onto_gauge(u.x.petsc_vec)
                 u.x.scatter_forward()
                 Ks = self._tangent(s)
                 K1.axpy(weight / (12 * t), Ks, PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
@@ -150,14 +135,18 @@ class LinearBuckling:
             self.static.model.set_load_factor(0.0)
         return K1
 
-    def _pass(
+    def _pencil(
         self, K0: PETSc.Mat, w: PETSc.Vec, u0: PETSc.Vec, t: float
-    ) -> tuple[np.ndarray, list[fem.Function]]:
+    ) -> tuple[np.ndarray, list[fem.Function], bool]:
+        """The load factors nearest 0 of K0 x = lambda (-K1) x, their modes, and whether the
+        pencil is symmetric."""
         K1 = self._derivative(K0, w, u0, t)
         K1.scale(-1.0)  # B = -K1: K0 x = lambda B x
         space = self.static.model.space
-        symmetric = bool(K1.isSymmetric(1e-9 * max(K1.norm(PETSc.NormType.INFINITY), 1e-300)))
-        self.symmetric = symmetric and bool(K0.isSymmetric(1e-9 * K0.norm(PETSc.NormType.INFINITY)))
+        symmetric = bool(
+            K1.isSymmetric(1e-9 * max(K1.norm(PETSc.NormType.INFINITY), 1e-300))
+            and K0.isSymmetric(1e-9 * K0.norm(PETSc.NormType.INFINITY))
+        )
         try:
             values, modes = eigenpairs(
                 K0,
@@ -172,7 +161,7 @@ class LinearBuckling:
         finally:
             K1.destroy()
         order = np.argsort(np.abs(values))[: self.count]
-        return values[order], [modes[i] for i in order]
+        return values[order], [modes[i] for i in order], symmetric
 
     def _largest(self, w: PETSc.Vec) -> float:
         """max|w|, positions relative to the length (the step t is STATE_STEP over it)."""
@@ -199,9 +188,7 @@ class LinearBuckling:
         lay = model.layout
         rate = w.array_r.reshape(-1, lay.block_size)
         start = u0.array_r.reshape(-1, lay.block_size)
-        basis = model.basis.x.array.reshape(-1, 3, 3)[: rate.shape[0], :, : lay.dim]
-        slope = np.einsum("nij,nj->ni", basis, start[:, lay.q])
-        slope_rate = np.einsum("nij,nj->ni", basis, rate[:, lay.q])
+        slope, slope_rate = model.slopes_of(start), model.slopes_of(rate)
         length = np.linalg.norm(slope, axis=1)
         d = slope / length[:, None]
         normal = slope_rate - np.einsum("ni,ni->n", slope_rate, d)[:, None] * d
@@ -227,8 +214,8 @@ class LinearBuckling:
         w = None
         try:
             w = self._rate(K0, u0)
-            turn = self._rotation_rate(w, u0)
-            if turn > ROTATION_FREE * max(self._largest(w), 1e-300):
+            turn, largest = self._rotation_rate(w, u0), self._largest(w)
+            if turn > ROTATION_FREE * largest:
                 raise ConvergenceError(
                     "linear buckling is defined here for a pre-buckling state whose sections "
                     f"do not turn, but this one turns them by {turn:.3g} rad per unit load "
@@ -237,15 +224,15 @@ class LinearBuckling:
                     'with stability = "steps", which locates the critical load on the path '
                     "(summary.json: critical_points)"
                 )
-            step = STATE_STEP / self._largest(w)
-            values, modes = self._pass(K0, w, u0, step)
+            step = STATE_STEP / largest
+            values, modes, symmetric = self._pencil(K0, w, u0, step)
         finally:
             K0.destroy()
             u0.destroy()
             if w is not None:
                 w.destroy()
         log.info("linear buckling: lambda_1 = %.10g (step %.3g)", values[0], step)
-        return Buckling(values, modes, step, self.symmetric, time.perf_counter() - t0)
+        return Buckling(values, modes, step, symmetric, time.perf_counter() - t0)
 
 
 __all__ = ["ROTATION_FREE", "STATE_STEP", "Buckling", "LinearBuckling"]

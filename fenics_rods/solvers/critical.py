@@ -135,6 +135,16 @@ def classify(static: StaticSolver, mode: PETSc.Vec | None) -> str:
     """ "limit point" or "bifurcation" by the critical mode and the residual's rate."""
     if mode is None:
         return "unknown"
+    rate = residual_rate(static)
+    work = abs(rate.dot(mode)) / max(rate.norm() * mode.norm(), 1e-300)
+    rate.destroy()
+    return "limit point" if work > BIFURCATION else "bifurcation"
+
+
+def residual_rate(static: StaticSolver) -> PETSc.Vec:
+    """dR/dlambda at the model's state and load factor, R the static solver's residual (with
+    its lifting: the supports' rates -g' in their rows), by a central difference: exact for
+    dead loads. The caller destroys the vector."""
     model, snes = static.model, static.snes
     x = model.u.x.petsc_vec
     lam = float(model.load_factor.value)
@@ -145,10 +155,9 @@ def classify(static: StaticSolver, mode: PETSc.Vec | None) -> str:
     snes.computeFunction(x, minus)
     model.set_load_factor(lam)
     plus.axpy(-1.0, minus)
-    work = abs(plus.dot(mode)) / max(plus.norm() * mode.norm(), 1e-300)
-    plus.destroy()
+    plus.scale(1.0 / (2 * RATE_STEP))
     minus.destroy()
-    return "limit point" if work > BIFURCATION else "bifurcation"
+    return plus
 
 
-__all__ = ["BIFURCATION", "Bracket", "CriticalPoint", "classify", "locate"]
+__all__ = ["BIFURCATION", "Bracket", "CriticalPoint", "classify", "locate", "residual_rate"]

@@ -166,7 +166,9 @@ class StabilityCheck:
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
         eps.setTolerances(1e-10, 500)
-        self.lowest_mode = None
+        if self.lowest_mode is not None:  # one vector per check, not one per call
+            self.lowest_mode.destroy()
+            self.lowest_mode = None
         try:
             eps.solve()
             pairs = sorted((eps.getEigenvalue(i).real, i) for i in range(eps.getConverged()))
