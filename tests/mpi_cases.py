@@ -226,6 +226,37 @@ CASES["tumbling_timed"] = (
 )
 
 
+# the cantilever column followed by pseudo-arclength continuation through its bifurcation
+# onto the buckled branch, landing at three times the Euler load
+CASES["column_continuation"] = (
+    cantilever(
+        32,
+        EA=1e6,
+        loads=[{"type": "force", "end": "end", "value": [-(math.pi**2) / 4, 0.0, 0.0]}],
+        effects={"planar": [0.0, 0.0, 1.0]},
+        analysis={"type": "continuation", "lambda_max": 3.0, "branch": "bifurcated"},
+    ),
+    "alternate",
+)
+
+
+# the Greenhill rod (mixed principle) followed through its bifurcation by continuation (a
+# prescribed end rotation as the path parameter; the buckled branch has a neutral direction,
+# a symmetry, so its states are not unique: the straight one is followed)
+CASES["greenhill_continuation"] = (
+    cantilever(
+        16,
+        GJ=0.7,
+        bc=[
+            {"end": "start", "type": "clamped"},
+            {"end": "end", "type": "clamped", "rotation": [14.0, 0.0, 0.0]},
+        ],
+        analysis={"type": "continuation"},
+    ),
+    "alternate",
+)
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]

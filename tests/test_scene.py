@@ -919,7 +919,7 @@ def test_planar_effect_contradictions():
             (("effects", "planar"), "yes"),
         ),
         "effects.planar",
-        '"auto", true or false',
+        '"auto", true, false or a plane normal',
     )
 
 

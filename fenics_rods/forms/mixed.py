@@ -159,11 +159,30 @@ class CellFrame:
     slope_1: Expr
 
 
-def cell_frame(args: Arguments) -> CellFrame:
-    """The cell constants of the frame from the nodal unknowns (module docstring)."""
+#: a closed rod's seam: the angles (theta_0, theta_1) by which the nodal axes at a cell's
+#: local vertices 0 and 1 are turned about their tangents (0 but at the seam's far side)
+Seam = tuple[Expr, Expr]
+
+
+def _turned(e: Expr, d: Expr, angle: Expr) -> Expr:
+    """e turned about d by ``angle`` (e normal to d): cos e + sin d x e."""
+    return ufl.cos(angle) * e + ufl.sin(angle) * ufl.cross(d, e)
+
+
+def cell_frame(args: Arguments, seam: Seam | None = None) -> CellFrame:
+    """The cell constants of the frame from the nodal unknowns (module docstring).
+
+    ``seam``: a closed rod twisted through its seam by Phi (Michell's ring): the cell whose
+    vertex sits at S = L on the far side of the seam sees that vertex's nodal axis turned by
+    Phi about the tangent (the frame at S = L is the frame at S = 0 turned by the total
+    twist). Turning the axis before the drill angle is measured keeps alpha the cell's own
+    small relative turn, whatever Phi (no branch cut of atan2 crossed as Phi grows), and the
+    arguments z stay linear in the unknowns (the turn is inside the pointwise density)."""
     d0, d1 = kinematics.director(args.s0), kinematics.director(args.s1)
     e_0 = nodal_axis(d0, args.a0)
     e_1 = nodal_axis(d1, args.a1)
+    if seam is not None:
+        e_0, e_1 = _turned(e_0, d0, seam[0]), _turned(e_1, d1, seam[1])
     at_1 = _no_drill(d0, d1, e_0)
     alpha = ufl.atan2(ufl.dot(ufl.cross(at_1, e_1), d1), ufl.dot(at_1, e_1))
     slope_1 = args.k1 - _no_drill_twist(d0, args.s1, args.r_ss_end)
@@ -190,10 +209,11 @@ def point_frame(r_s: Expr, r_ss: Expr, cell: CellFrame, xi: Expr, h: Expr) -> Fr
     )
 
 
-def section_frame(args: Arguments, xi: Expr, h: Expr) -> Frame:
+def section_frame(args: Arguments, xi: Expr, h: Expr, seam: Seam | None = None) -> Frame:
     """The section frame inside a cell from its two nodal frames (module docstring); ``xi``
-    the reference coordinate in the cell, ``h`` its signed arc length."""
-    return point_frame(args.r_s, args.r_ss, cell_frame(args), xi, h)
+    the reference coordinate in the cell, ``h`` its signed arc length (``seam``: as
+    :func:`cell_frame`)."""
+    return point_frame(args.r_s, args.r_ss, cell_frame(args, seam), xi, h)
 
 
 def strains(args: Arguments, frame: Frame) -> Strains:
@@ -263,7 +283,12 @@ def _density_of_directors(
 
 
 def bending_torsion_derivatives(
-    args: Arguments, xi: Expr, h: Expr, reference: Strains | None, section: Section
+    args: Arguments,
+    xi: Expr,
+    h: Expr,
+    reference: Strains | None,
+    section: Section,
+    seam: Seam | None = None,
 ) -> tuple[Expr, Expr, Expr]:
     """The density W of :func:`bending_torsion_energy`, its gradient g and Hessian H in the 23
     pointwise arguments z (:class:`Arguments`), taken pointwise (``ufl.diff``).
@@ -277,7 +302,7 @@ def bending_torsion_derivatives(
     """
     z = ufl.variable(args.vector())
     unpacked = Arguments.unpack(z)
-    cell = cell_frame(unpacked)
+    cell = cell_frame(unpacked, seam)
     r_s, r_ss = unpacked.r_s, unpacked.r_ss
     big_a = ufl.dot(r_s, r_s)
     d = r_s / ufl.sqrt(big_a)

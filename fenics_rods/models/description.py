@@ -100,8 +100,14 @@ def stability(scene) -> str:
         return 'not computed (analysis.stability = "off")'
     if scene.analysis.type == "modal" and not scene.prestressed:
         return "not computed: the modes are about the reference state"
-    what = "the final state" if when == "final" else "every accepted load step"
-    return f"computed for {what}: negative eigenvalues of the tangent stiffness (inertia)"
+    step = "state on the path" if scene.analysis.type == "continuation" else "accepted load step"
+    what = "the final state" if when == "final" else f"every {step}"
+    found = (
+        "; critical points located and classified"
+        if when == "steps" and scene.analysis.type == "continuation"
+        else ""
+    )
+    return f"computed for {what}: negative eigenvalues of the tangent stiffness (inertia){found}"
 
 
 __all__ = ["describe_scene", "four_field", "mixed", "stability"]

@@ -59,6 +59,10 @@ class MixedModel(RodModel):
         mass_per_length: rho A, for gravity loads.
         axis: the first section axis at S = 0 (made normal to the tangent): the reference
             curve's frame is turned about the tangent to it; None keeps the curve's frame.
+        seam_twist: a closed rod's total twist imposed through its seam (scaled with the
+            load factor; :func:`fenics_rods.forms.mixed.cell_frame`).
+        natural: whether the curve's curvature is natural (stress free); False: the rod is
+            straight when stress free and bent into the curve.
 
     The stress-free shape is the reference curve (``rod.curve``: position, tangent, and its
     section frame and natural curvature, see :mod:`fenics_rods.meshes`).
@@ -81,6 +85,8 @@ class MixedModel(RodModel):
         quadrature: Quadrature,
         mass_per_length: float | None = None,
         axis: np.ndarray | None = None,
+        seam_twist: float = 0.0,
+        natural: bool = True,
     ) -> None:
         self.turn = 0.0  # angle about the tangent from the curve's e1 to the section's e1
         if axis is not None:
@@ -90,7 +96,9 @@ class MixedModel(RodModel):
                 raise ValueError("the section axis must not be parallel to the tangent")
             self.turn = float(np.arctan2(np.dot(axis, e2), np.dot(axis, e1)))
         curvature = rod.curve.curvature(np.asarray(rod.arclength.x.array))
-        self.shaped = bool(np.abs(curvature).max() > 0.0)  # curved or pre-twisted
+        # curved or pre-twisted; ``natural`` false: a straight rod bent into the curve (a
+        # ring closed from a straight rod is an equilibrium, bent by EI/R everywhere)
+        self.shaped = natural and bool(np.abs(curvature).max() > 0.0)
         layout = Layout(3, with_psi=False, with_frame=True)
         super().__init__(rod, layout, supports, load_specs, quadrature, mass_per_length)
         # the Jacobian's kernel is large: optimising it costs minutes of gcc for a few times
@@ -105,7 +113,9 @@ class MixedModel(RodModel):
         self.section = mixed.Section(const(EA), const(EI1), const(EI2), const(GJ))
         self.nodes = elements.frame_nodes(self.u, layout, self.xi)
         args = mixed.Arguments.of(self.line, self.nodes)
-        self.triad = mixed.section_frame(args, self.line.xi, self.line.h)
+        self.seam_twist = float(seam_twist)
+        seam = self._seam() if self.seam_twist else None
+        self.triad = mixed.section_frame(args, self.line.xi, self.line.h, seam)
         self.strain = mixed.strains(args, self.triad)
         # the strains of the discretised stress-free shape (exactly an equilibrium)
         self.reference_state = fem.Function(self.space, name="reference")
@@ -126,7 +136,7 @@ class MixedModel(RodModel):
         # the torsional stiffness of a cell so that its block is of the physical magnitude
         gauge = mixed.gauge_energy(self.line.r_s_nodal, self.nodes.a_nodal)
         density, gradient, hessian = mixed.bending_torsion_derivatives(
-            args, self.line.xi, self.line.h, self.ref_strain, self.section
+            args, self.line.xi, self.line.h, self.ref_strain, self.section, seam
         )
         self.energy_parts = {
             "bending+torsion": density * jac * self.dx(),
@@ -148,6 +158,34 @@ class MixedModel(RodModel):
             ufl.dot(z_v, hessian * z_du) * jac * self.dx() + ufl.derivative(rest, self.u, du),
         )
         self.frames_check = FrameCheck(self, self.triad.alpha, self._frames)
+
+    def _seam(self) -> mixed.Seam:
+        """The seam's turn (theta_0, theta_1) = lambda Phi (w_0, w_1) of a closed rod
+        twisted through its seam: w_k = 1 in the cell whose local vertex k sits at S = L (the
+        far side of the seam: cell_arclength jumps from L to 0 there), else 0."""
+        if not self.rod.closed:
+            raise ValueError("a seam twist needs a closed rod")
+        dg0 = fem.functionspace(self.rod.mesh, ("DG", 0))
+        S = self.rod.cell_arclength
+        dofs = S.function_space.dofmap.list
+        far = S.x.array[dofs] > self.rod.curve.length * (1 - 1e-9)
+        weights = []
+        for k in (0, 1):
+            w = fem.Function(dg0)
+            w.x.array[dg0.dofmap.list.ravel()] = far[:, k].astype(float)
+            w.x.scatter_forward()
+            weights.append(w)
+        phi = self.load_factor * self.seam_twist
+        return phi * weights[0], phi * weights[1]
+
+    @property
+    def loaded(self) -> bool:
+        return super().loaded or self.seam_twist != 0.0
+
+    @property
+    def frame_turn_rate(self) -> float:
+        """As every model's, and the seam's twist: it turns the seam cell's far nodal axis."""
+        return max(super().frame_turn_rate, abs(self.seam_twist))
 
     # -- reference ------------------------------------------------------------------------
     def reference_axis(self, s: float) -> np.ndarray:

@@ -10,6 +10,7 @@ from scipy.special import ellipe, ellipeinc, ellipkinc, ellipkm1
 
 __all__ = [
     "axial_pull_tip",
+    "column_postbuckling",
     "elastica_inextensible",
     "end_torque_twist",
     "helix_under_end_moment",
@@ -109,6 +110,49 @@ def elastica_inextensible(alpha: float) -> tuple[float, float, float]:
     # sin(theta_L) = 2 k^2 - 1 = q, cos(theta_L) = 2 sqrt(p (1 - p)): no loss near 0 or pi/2.
     theta_l = math.atan2(q, 2.0 * math.sqrt(p * (1.0 - p)))
     return 1.0 - x_l, sign * v_l, sign * theta_l
+
+
+def column_postbuckling(P: float, L: float, EI: float) -> tuple[float, float, float]:
+    r"""The buckled inextensible cantilever column under a compressive dead tip load P.
+
+    The rod is clamped at :math:`s=0` along :math:`e_1` and carries :math:`-P e_1` at its tip;
+    above :math:`P_{cr} = \pi^2 EI/(4L^2)` it bends into the plane, with tip rotation
+    :math:`\alpha` and :math:`k = \sin(\alpha/2)` (Timoshenko & Gere):
+
+    .. math::
+
+        \sqrt{P L^2/EI} = K(k), \qquad \frac{x_L}{L} = \frac{2E(k)}{K(k)} - 1, \qquad
+        \frac{y_L}{L} = \frac{2k}{K(k)},
+
+    K, E the complete elliptic integrals (SciPy's parameter :math:`m = k^2`; near
+    :math:`k = 1` through ``ellipkm1`` in :math:`1 - m`, so that no digits are lost).
+
+    Returns:
+        ``(alpha, x/L, y/L)`` on the branch with :math:`y > 0`; (0, 1, 0) for
+        :math:`P \le P_{cr}` (the straight state).
+    """
+    from scipy.special import ellipe, ellipk
+
+    if not (math.isfinite(P) and L > 0 and EI > 0):
+        raise ValueError(f"P must be finite and L, EI positive, got P={P!r}, L={L!r}, EI={EI!r}")
+    root = math.sqrt(max(P, 0.0) * L**2 / EI)
+    if root <= math.pi / 2:
+        return 0.0, 1.0, 0.0
+
+    # K increases from pi/2 (p = 1 - m = 1) to infinity (p -> 0): solve in p for k near 1
+    def residual(p: float) -> float:
+        return float(ellipkm1(p)) - root
+
+    hi, lo = 1.0, 0.5
+    while residual(lo) <= 0.0:
+        hi, lo = lo, lo * 0.25
+        if lo < 1e-300:
+            raise ValueError(f"P = {P!r} is too large for the elliptic solution")
+    p = brentq(residual, lo, hi, xtol=1e-300, rtol=4.0 * _EPS, maxiter=500)
+    m = 1.0 - p
+    k = math.sqrt(m)
+    big_k = float(ellipkm1(p)) if p < 0.5 else float(ellipk(m))
+    return 2.0 * math.asin(k), 2.0 * float(ellipe(m)) / big_k - 1.0, 2.0 * k / big_k
 
 
 def rollup_tip(M: float, L: float, EI: float) -> tuple[float, float, float]:

@@ -97,6 +97,8 @@ def build_model(
             axis=None
             if stiff.orientation is None or rod.shape.kind == "straight"
             else np.array(stiff.orientation),
+            seam_twist=rod.shape.seam_twist,
+            natural=rod.shape.stress_free == "shape",
         )
     return FourFieldModel(
         mesh,

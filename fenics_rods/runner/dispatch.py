@@ -12,7 +12,9 @@ from fenics_rods.jitclock import JitClock
 from fenics_rods.meshes.interval import Orientation
 from fenics_rods.runner.buckling import run_buckling
 from fenics_rods.runner.build import build_model
+from fenics_rods.runner.continuation import run_continuation
 from fenics_rods.runner.dynamic import run_dynamic
+from fenics_rods.runner.imperfection import imperfect_model
 from fenics_rods.runner.result import RunResult
 from fenics_rods.runner.static import run_static
 from fenics_rods.scene import Scene
@@ -37,7 +39,10 @@ def run(
     """
     with JitClock() as clock:
         t_start = time.perf_counter()
-        model = build_model(scene, comm, orientation)
+        if scene.imperfection is not None:
+            model = imperfect_model(scene, comm, orientation)
+        else:
+            model = build_model(scene, comm, orientation)
         build_time = time.perf_counter() - t_start
         if scene.analysis.type == "dynamic":
             result = run_dynamic(
@@ -50,6 +55,8 @@ def run(
                 progress,
                 None if restart is None else Path(restart),
             )
+        elif scene.analysis.type == "continuation":
+            result = run_continuation(scene, model, out_dir, comm, t_start, clock)
         elif scene.analysis.type == "buckling":
             result = run_buckling(scene, model, out_dir, comm, t_start, clock)
         else:

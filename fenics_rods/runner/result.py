@@ -44,7 +44,7 @@ def summary_head(scene: Scene, model: RodModel, converged: bool, message: str) -
         # what `check` says, with the solved model's own fields and DOF count
         "model": description.describe_scene(scene) | model.describe(),
         "tip": {k: tip[k] for k in TIP_KEYS if k in tip},
-    }
+    } | ({"imperfection": model.imperfection} if getattr(model, "imperfection", None) else {})
 
 
 def summary_tail(scene: Scene, comm: MPI.Comm) -> dict:

@@ -83,7 +83,7 @@ def run_static(
                 here = Bracket(
                     rec.load_factor,
                     model.u.x.array.copy(),
-                    entry.lowest_eigenvalues[0],
+                    entry.nearest,
                     entry.negative_eigenvalues,
                 )
                 if not sides or sides[-1].negative == here.negative:
@@ -105,9 +105,7 @@ def run_static(
             if stability is not None and scene.analysis.stability == "steps":
                 start = stability()  # the reference: one side of a crossing in step 1
                 if start.stable and start.lowest_eigenvalues:
-                    sides.append(
-                        Bracket(0.0, model.u.x.array.copy(), start.lowest_eigenvalues[0], 0)
-                    )
+                    sides.append(Bracket(0.0, model.u.x.array.copy(), start.nearest, 0))
             result = solver.solve(
                 scene.analysis.load_steps, scene.analysis.max_step_cuts, observe, on_step
             )

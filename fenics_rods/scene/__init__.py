@@ -46,6 +46,7 @@ from fenics_rods.scene.tables import (
     parse_bcs,
     parse_discretisation,
     parse_effects,
+    parse_imperfection,
     parse_initial,
     parse_loads,
     parse_output,
@@ -139,6 +140,12 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
     solver_options = parse_solver(data.get("solver", {}))
     output = parse_output(data.get("output", {}))
     reference = parse_reference(data.get("reference"))
+    imperfection = parse_imperfection(data["imperfection"]) if "imperfection" in data else None
+    if imperfection is not None:
+        if analysis.type not in ("static", "continuation"):
+            raise SceneError("imperfection", 'is for analysis.type = "static" or "continuation"')
+        if rod.shape.kind != "straight":
+            raise SceneError("imperfection", "is added to a straight rod's centreline (rod.shape)")
 
     for bc in bcs:
         if bc.motion is not None and analysis.type != "dynamic":
@@ -146,6 +153,8 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
                 "bc",
                 f'the {bc.end} motion is used only with analysis.type = "dynamic"',
             )
+    if "path_plot" in data.get("output", {}) and analysis.type != "continuation":
+        raise SceneError("output.path_plot", 'is used only with analysis.type = "continuation"')
     if output.checkpoint_every is not None and analysis.type != "dynamic":
         raise SceneError(
             "output.checkpoint_every",
@@ -179,13 +188,15 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         probe = dataclasses.replace(analysis, integrator="alpha")
         if choose_principle(rod, bcs, every_load, effects, probe)[0] == "mixed":
             analysis = probe
-    principle, principle_reason = choose_principle(rod, bcs, every_load, effects, analysis)
+    principle, principle_reason = choose_principle(
+        rod, bcs, every_load, effects, analysis, imperfection is not None
+    )
     torsion = check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
     if not free_modal(rod, bcs, every_load, analysis, torsion):
         check_supports(bcs, torsion, rigid_motion_allowed=allows_rigid_motion(analysis, initial))
     check_mass(rod, every_load)
     check_slide(rod, bcs)
-    check_buckling(bcs, loads, analysis)
+    check_buckling(rod, bcs, loads, analysis)
     if principle == "four-field":
         check_planar_effect(rod, bcs, every_load, effects)
     check_inertia(rod, effects, analysis, torsion)
@@ -204,6 +215,7 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         principle=principle,
         principle_reason=principle_reason,
         reference=reference,
+        imperfection=imperfection,
         torsion_active=torsion,
         plane_normal=resolve_plane_normal(rod, bcs, every_load, effects, analysis, principle),
         inertia=resolve_inertia(rod, effects, analysis, principle, torsion),

@@ -4,7 +4,15 @@ DOLFINx)."""
 from __future__ import annotations
 
 from fenics_rods.errors import SceneError
-from fenics_rods.scene.schema import ANALYSES, INTEGRATORS, PRINCIPLES, STABILITY, Analysis
+from fenics_rods.scene.schema import (
+    ANALYSES,
+    BRANCHES,
+    INTEGRATORS,
+    PRINCIPLES,
+    STABILITY,
+    Analysis,
+    Continuation,
+)
 from fenics_rods.scene.values import (
     POSITIVE,
     check_keys,
@@ -30,11 +38,22 @@ ANALYSIS_KEYS = (
     "principle",
     "stability",
 )
+#: the keys of analysis.type = "continuation"
+PATH_KEYS = (
+    "lambda_max",
+    "lambda_min",
+    "max_steps",
+    "ds",
+    "ds_min",
+    "ds_max",
+    "branch",
+    "branch_direction",
+)
 
 
 def parse_analysis(value: object) -> Analysis:
     table = read_table(value, "analysis")
-    check_keys(table, "analysis", ANALYSIS_KEYS)
+    check_keys(table, "analysis", ANALYSIS_KEYS + PATH_KEYS)
     kind = table.get("type", "static")
     if not isinstance(kind, str) or kind not in ANALYSES:
         allowed = ", ".join(f'"{a}"' for a in ANALYSES)
@@ -88,12 +107,31 @@ def parse_analysis(value: object) -> Analysis:
         for name in ("t_end", "dt", "integrator", "rho_inf", "output_every"):
             if name in table:
                 raise SceneError(f"analysis.{name}", 'is used only with analysis.type = "dynamic"')
+    path = parse_path(table) if kind == "continuation" else None
+    if kind != "continuation":
+        for name in PATH_KEYS:
+            if name in table:
+                raise SceneError(
+                    f"analysis.{name}", 'is used only with analysis.type = "continuation"'
+                )
+    elif "load_steps" in table:
+        raise SceneError(
+            "analysis.load_steps",
+            "is for load control; a continuation takes arclength steps: use analysis.ds",
+        )
     principle = read_choice(table.get("principle", "auto"), "analysis.principle", PRINCIPLES)
+    default_stability = {"static": "final", "continuation": "steps"}.get(kind, "off")
     stability = read_choice(
-        table.get("stability", "final" if kind == "static" else "off"),
+        table.get("stability", default_stability),
         "analysis.stability",
         STABILITY,
     )
+    if path is not None and path.branch == "bifurcated" and stability != "steps":
+        raise SceneError(
+            "analysis.stability",
+            'must be "steps" with branch = "bifurcated": a bifurcation is found where the '
+            "count of negative eigenvalues changes between steps",
+        )
     if kind == "buckling" and stability != "off":
         raise SceneError(
             "analysis.stability",
@@ -113,8 +151,50 @@ def parse_analysis(value: object) -> Analysis:
         modes=modes,
         principle=principle,
         stability=stability,
+        path=path,
         **dynamic,
     )
+
+
+def parse_path(table: dict) -> Continuation:
+    """The continuation keys of [analysis] (defaults: the path to lambda = 1)."""
+
+    def real(name: str, default: float, requirement: str = POSITIVE, ok=is_positive) -> float:
+        return read_real(table.get(name, default), f"analysis.{name}", requirement, ok)
+
+    lambda_max = real("lambda_max", 1.0)
+    lambda_min = real(
+        "lambda_min",
+        -lambda_max,
+        f"a number below lambda_max = {show(lambda_max)}",
+        lambda x: x < lambda_max,
+    )
+    if lambda_min >= 0.0:
+        raise SceneError(
+            "analysis.lambda_min",
+            f"must be below 0, the start of the path, got {show(lambda_min)}",
+        )
+    ds = real("ds", 0.05)
+    ds_max = real("ds_max", max(0.5, ds))
+    ds_min = real("ds_min", min(1e-6, ds))
+    if not ds_min <= ds <= ds_max:
+        raise SceneError(
+            "analysis.ds",
+            f"must lie in [ds_min, ds_max] = [{show(ds_min)}, {show(ds_max)}], got {show(ds)}",
+        )
+    max_steps = read_integer(
+        table.get("max_steps", 100), "analysis.max_steps", "an integer >= 1", lambda n: n >= 1
+    )
+    branch = read_choice(table.get("branch", "primary"), "analysis.branch", BRANCHES)
+    direction = read_integer(
+        table.get("branch_direction", 1),
+        "analysis.branch_direction",
+        "1 or -1",
+        lambda n: n in (1, -1),
+    )
+    if "branch_direction" in table and branch != "bifurcated":
+        raise SceneError("analysis.branch_direction", 'is used only with branch = "bifurcated"')
+    return Continuation(lambda_max, lambda_min, max_steps, ds, ds_min, ds_max, branch, direction)
 
 
 __all__ = ["ANALYSIS_KEYS", "parse_analysis"]

@@ -149,27 +149,32 @@ def check_slide(rod: Rod, bcs: Sequence[BC]) -> None:
         )
 
 
-def check_buckling(bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis) -> None:
-    """Linear buckling needs something that loads the reference and supports that hold it
-    unloaded (its stiffness there is factorised)."""
-    if analysis.type != "buckling":
+def check_buckling(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], analysis: Analysis) -> None:
+    """Linear buckling and continuation need something that loads the reference and supports
+    that hold it unloaded (its stiffness there is factorised)."""
+    if analysis.type not in ("buckling", "continuation"):
         return
+    kind = analysis.type
     moving = any(
         bc.position is not None or bc.direction is not None or bool(bc.twist) or bc.rotation
         for bc in bcs
     )
+    moving = moving or rod.shape.seam_twist != 0.0
     if not loads and not moving:
+        what = "buckle the rod" if kind == "buckling" else "move the rod along a path"
         raise SceneError(
             "analysis.type",
-            '"buckling" finds the load factors at which the scene\'s loads buckle the rod: '
+            f'"{kind}" finds the load factors at which the scene\'s loads {what}: '
             "give a [[load]] or a support target (position, twist, rotation)",
         )
     if sorted(bc.type for bc in bcs) == ["free", "pinned"]:
         raise SceneError(
             "bc",
-            '"buckling" needs supports that hold the unloaded rod (a clamp, or two pins): '
+            f'"{kind}" needs supports that hold the unloaded rod (a clamp, or two pins): '
             "a rod pinned at one end swings freely about the pin",
         )
+    if kind == "continuation":
+        return
     for k, bc in enumerate(bcs):
         for key in ("direction", "twist", "rotation"):
             if getattr(bc, key):
@@ -224,7 +229,7 @@ def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool)
     """Damping, mass and the rotary inertias a modal or dynamic analysis asks for."""
     if effects.damping is not None and analysis.type != "dynamic":
         raise SceneError("effects.damping", 'is used only with analysis.type = "dynamic"')
-    if analysis.type in ("static", "buckling"):
+    if analysis.type in ("static", "buckling", "continuation"):
         return
     if (
         analysis.type == "dynamic"
@@ -261,10 +266,38 @@ def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool)
             )
 
 
+def given_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], normal: Vec3) -> Vec3:
+    """effects.planar given as a plane normal: the rod, its forces and support targets must
+    lie in the plane, its moments normal to it (else SceneError)."""
+    vectors = [("rod.direction", rod.direction)]
+    for k, ld in enumerate(loads):
+        if ld.type in VECTOR_LOADS and ld.type != "moment":
+            vectors.append((f"load[{k}].value", ld.value))
+        if ld.type == "moment" and norm(cross(ld.value, normal)) > PLANAR_TOL * norm(ld.value):
+            raise SceneError(f"load[{k}].value", "a moment must be normal to effects.planar")
+    for k, bc in enumerate(bcs):
+        if bc.position is not None:
+            offset = tuple(p - o for p, o in zip(bc.position, rod.origin, strict=True))
+            vectors.append((f"bc[{k}].position", offset))
+        if bc.direction is not None:
+            vectors.append((f"bc[{k}].direction", bc.direction))
+    if rod.shape.kind != "straight":
+        raise SceneError("effects.planar", "a plane normal is for straight rods so far")
+    for key, v in vectors:
+        if abs(dot(v, normal)) > PLANAR_TOL * max(norm(v), rod.length):
+            raise SceneError(
+                key, f"does not lie in the plane normal to effects.planar = {show(normal)}"
+            )
+    return normal
+
+
 def check_planar_effect(
     rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects
 ) -> None:
     """effects.planar against the dead moments and the plane the scene determines."""
+    if isinstance(effects.planar, tuple):
+        given_plane(rod, bcs, loads, effects.planar)
+        return
     has_moment = any(ld.type == "moment" and norm(ld.value) > 0 for ld in loads)
     if effects.planar is False and has_moment:
         raise SceneError(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from fenics_rods.scene.checks import scene_plane
+from fenics_rods.scene.checks import given_plane, scene_plane
 from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
 from fenics_rods.scene.values import Vec3
 
@@ -36,6 +36,8 @@ def resolve_plane_normal(
     """
     if effects.planar is False or principle == "mixed":
         return None
+    if isinstance(effects.planar, tuple):  # given (checked by given_plane)
+        return given_plane(rod, bcs, loads, effects.planar)
     has_moment = any(ld.type == "moment" for ld in loads)
     moving = analysis.type in ("modal", "dynamic", "buckling")
     if moving and effects.planar == "auto" and not has_moment:
@@ -51,7 +53,7 @@ def resolve_inertia(
     auto: "rotary+spin" with a twist field and rod.inertia.i_par, else "rotary" with
     i_perp, else "translational" (and "translational" for the "energy" integrator).
     """
-    if analysis.type in ("static", "buckling"):
+    if analysis.type in ("static", "buckling", "continuation"):
         return None
     if effects.inertia != "auto":
         return effects.inertia

@@ -5,6 +5,7 @@ the scene a test verifies."""
 from __future__ import annotations
 
 import copy
+import math
 
 from fenics_rods.sections import rectangle_torsion_constant
 
@@ -55,4 +56,44 @@ def bathe_bolourchi(elements: int, force: float) -> dict:
     }
 
 
-__all__ = ["bathe_bolourchi", "cantilever"]
+def euler_column(elements: int, EA: float, **analysis: object) -> dict:
+    """The clamped cantilever column (EI = L = 1) under the dead tip load -P_E e1, P_E =
+    pi^2 EI/(4 L^2) (so the load factor is P/P_E), in the plane normal to e3 (given: an
+    axial load alone fixes no plane); ``analysis``: the [analysis] keys (continuation)."""
+    return cantilever(
+        elements,
+        EA=EA,
+        loads=[{"type": "force", "end": "end", "value": [-(math.pi**2) / 4, 0.0, 0.0]}],
+        effects={"planar": [0.0, 0.0, 1.0]},
+        analysis={"type": "continuation"} | analysis,
+    )
+
+
+def deep_arch(elements: int, load: float = 1000.0, **analysis: object) -> dict:
+    """DaDeppo and Schmidt's deep arch: radius 100, opening 215 degrees, EI = 1e6 in its plane,
+    clamped at the start and hinged at the end, a dead vertical force -load e2 at the crown
+    (an even element count puts a vertex there). Centre at the origin, crown at (0, 100);
+    EA R^2/EI = 1e6 and the out-of-plane stiffnesses 100 times the
+    in-plane one, so that it snaps through in its plane (reference:
+    :func:`fenics_rods.references.arch.arch_limit_load`)."""
+    radius, opening = 100.0, 215.0
+    start = math.radians(90.0 + opening / 2)
+    length = radius * math.radians(opening)
+    return {
+        "rod": {
+            "shape": "arc",
+            "radius": radius,
+            "angle": opening,
+            "elements": elements,
+            "origin": [radius * math.cos(start), radius * math.sin(start), 0.0],
+            "direction": [math.sin(start), -math.cos(start), 0.0],  # clockwise, over the crown
+            "normal": [0.0, 0.0, -1.0],
+            "stiffness": {"EA": 1e8, "EI1": 1e8, "EI2": 1e6, "GJ": 1e8},
+        },
+        "bc": [{"end": "start", "type": "clamped"}, {"end": "end", "type": "pinned"}],
+        "load": [{"type": "force", "at": length / 2, "value": [0.0, -load, 0.0]}],
+        "analysis": {"type": "continuation"} | analysis,
+    }
+
+
+__all__ = ["bathe_bolourchi", "cantilever", "deep_arch", "euler_column"]

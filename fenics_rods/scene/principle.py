@@ -18,7 +18,11 @@ from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
 
 
 def _mixed_demand(
-    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], strict: bool = False
+    rod: Rod,
+    bcs: Sequence[BC],
+    loads: Sequence[Load],
+    strict: bool = False,
+    imperfect: bool = False,
 ) -> tuple[str, str] | None:
     """(key, reason) of the first input the four-field principle cannot represent, or None.
 
@@ -43,6 +47,11 @@ def _mixed_demand(
         )
     if rod.pretwist != 0.0:
         return "rod.pretwist", "the reference is pre-twisted: its section frame matters"
+    if imperfect:
+        return "imperfection", (
+            "an imperfection curves the stress-free shape: its natural curvature needs the "
+            "section frame"
+        )
     for k, load in enumerate(loads):
         if load.type == "moment" and load.follower:
             return f"load[{k}].follower", "a follower moment turns with the section"
@@ -67,6 +76,7 @@ def choose_principle(
     loads: Sequence[Load],
     effects: Effects,
     analysis: Analysis,
+    imperfect: bool = False,
 ) -> tuple[str, str]:
     """Resolve analysis.principle: ("four-field" | "mixed", the reason, for reports).
 
@@ -74,9 +84,9 @@ def choose_principle(
         SceneError: four-field asked for a rod it cannot represent, or a scene the mixed
             principle does not (yet) support.
     """
-    demand = _mixed_demand(rod, bcs, loads)
+    demand = _mixed_demand(rod, bcs, loads, imperfect=imperfect)
     if analysis.principle == "four-field":
-        demand = _mixed_demand(rod, bcs, loads, strict=True)
+        demand = _mixed_demand(rod, bcs, loads, strict=True, imperfect=imperfect)
         if demand is not None:
             key, reason = demand
             extra = f"; {PLANAR_MESSAGE}" if key.endswith(".value") else ""
@@ -108,8 +118,10 @@ def _check_mixed(
             "effects.torsion",
             f"must not be false: {why}, whose section rotation carries the twist",
         )
-    if effects.planar is True:
-        raise SceneError("effects.planar", f"must not be true: {why}, which is solved in 3D")
+    if effects.planar is True or isinstance(effects.planar, tuple):
+        raise SceneError(
+            "effects.planar", f"must not be true or a plane: {why}, which is solved in 3D"
+        )
     if effects.inertia == "rotary+spin":
         raise SceneError(
             "effects.inertia",

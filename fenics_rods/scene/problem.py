@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -12,6 +13,7 @@ from fenics_rods.scene.schema import (
     Analysis,
     Discretisation,
     Effects,
+    Imperfection,
     Initial,
     Load,
     Output,
@@ -66,6 +68,8 @@ class Scene:
     principle: str = "four-field"
     principle_reason: str = ""
     reference: ReferenceSpec | None = None
+    #: a geometric imperfection of the stress-free shape, or None
+    imperfection: Imperfection | None = None
     torsion_active: bool = field(kw_only=True)
     plane_normal: Vec3 | None = field(kw_only=True)
     inertia: str | None = field(kw_only=True)
@@ -82,12 +86,16 @@ class Scene:
         """Whether there is anything to solve statically: a load or a support that moves to a
         target (position, direction, twist or rotation). Without either, the reference state
         is the equilibrium and a modal run is about it, with no static solve."""
-        return bool(self.loads) or any(
-            bc.position is not None
-            or bc.direction is not None
-            or bool(bc.twist)
-            or bc.rotation is not None
-            for bc in self.bcs
+        return (
+            bool(self.loads)
+            or self.rod.shape.seam_twist != 0.0
+            or any(
+                bc.position is not None
+                or bc.direction is not None
+                or bool(bc.twist)
+                or bc.rotation is not None
+                for bc in self.bcs
+            )
         )
 
     @property
@@ -173,6 +181,10 @@ class Scene:
                 {"modes": self.analysis.modes}
                 if self.analysis.type in ("modal", "buckling")
                 else {}
+            )
+            | (dataclasses.asdict(self.analysis.path) if self.analysis.path is not None else {}),
+            "imperfection": (
+                None if self.imperfection is None else dataclasses.asdict(self.imperfection)
             ),
             "discretisation": {
                 "axial": self.discretisation.axial,

@@ -33,6 +33,9 @@ from fenics_rods.scene.values import (
     show,
 )
 
+#: a ring's stress-free state: its own shape, or a straight rod closed into it
+STRESS_FREE = ("shape", "straight")
+
 _ROD_KEYS = (
     "length",
     "elements",
@@ -53,12 +56,14 @@ _ROD_KEYS = (
     "handedness",
     "axis",
     "file",
+    "seam_twist",
+    "stress_free",
 )
 #: [rod] keys of each shape (besides the common ones)
 _SHAPE_KEYS = {
     "straight": ("length", "direction"),
     "arc": ("radius", "angle", "normal", "direction"),
-    "ring": ("radius", "normal", "direction"),
+    "ring": ("radius", "normal", "direction", "seam_twist", "stress_free"),
     "helix": ("radius", "pitch", "turns", "handedness", "axis"),
     "curve": ("file",),
 }
@@ -210,7 +215,16 @@ def _parse_shape(rod: dict) -> Shape:
     radius = read_real(require(rod, "radius", "rod", POSITIVE), "rod.radius", POSITIVE, is_positive)
     if kind == "ring":  # the closed arc: from rod.origin along rod.direction, about normal
         normal = read_direction(rod.get("normal", (0.0, 0.0, 1.0)), "rod.normal")
-        return Shape(kind=kind, radius=radius, angle=2 * math.pi, normal=normal)
+        twist = read_real(rod.get("seam_twist", 0.0), "rod.seam_twist")
+        free = read_choice(rod.get("stress_free", "shape"), "rod.stress_free", STRESS_FREE)
+        return Shape(
+            kind=kind,
+            radius=radius,
+            angle=2 * math.pi,
+            normal=normal,
+            seam_twist=twist,
+            stress_free=free,
+        )
     if kind == "arc":
         degrees = read_real(
             require(rod, "angle", "rod", "an angle in degrees in (0, 360]"),

@@ -17,7 +17,11 @@ VECTOR_LOADS = ("force", "moment", "distributed_force", "gravity")
 TORSION_LOADS = ("torque", "distributed_torque")
 SHAPES = ("circle", "annulus", "rectangle", "ellipse", "square")
 AXIAL = ("reduced", "full")
-ANALYSES = ("static", "modal", "dynamic", "buckling")
+ANALYSES = ("static", "modal", "dynamic", "buckling", "continuation")
+#: analyses that solve for equilibria (load-controlled or along a path)
+STATIC_ANALYSES = ("static", "continuation")
+BRANCHES = ("primary", "bifurcated")
+PATH_PLOTS = ("auto", "tip_x", "tip_y", "tip_z", "twist", "arclength")
 STABILITY = ("final", "steps", "off")
 INTEGRATORS = ("energy", "alpha")
 INITIAL_STATES = ("reference", "static")
@@ -81,6 +85,8 @@ class Shape:
             spline, or a gmsh geometry (.geo, .brep, .step/.stp) sampled exactly; either is
             resampled by arc length (the section frame is rotation-minimising).
         length: the arc length of a "curve" (computed when the scene is read).
+        seam_twist: a "ring" twisted through its seam (Michell's ring) [rad].
+        stress_free: a "ring"'s stress-free state: "shape" or "straight".
     """
 
     kind: str = "straight"
@@ -93,6 +99,12 @@ class Shape:
     axis: Vec3 = (0.0, 0.0, 1.0)
     file: str | None = None
     length: float | None = None
+    #: "ring": the total twist imposed through its seam [rad] (the section frame at S = L is
+    #: the frame at S = 0 turned by it about the tangent; scaled with the load factor)
+    seam_twist: float = 0.0
+    #: "ring": "shape" (the ring is stress free) or "straight" (a straight rod closed into
+    #: the ring: bent by EI/R, in equilibrium, with no natural curvature)
+    stress_free: str = "shape"
 
 
 @dataclass(frozen=True, slots=True)
@@ -228,8 +240,9 @@ class Analysis:
     """The kind of analysis and its load stepping.
 
     Attributes:
-        type: "static" or "modal" (vibration modes about the reference state, or about the
-            static state the loads and moving supports lead to).
+        type: "static", "modal" (vibration modes about the reference state, or about the
+            static state the loads and moving supports lead to), "dynamic", "buckling" or
+            "continuation" (the equilibrium path through limit points: ``path``).
         load_steps: number of load steps.
         max_step_cuts: how often a diverged load step may be halved.
         modes: number of modes of a modal analysis.
@@ -249,6 +262,40 @@ class Analysis:
     output_every: int = 1
     principle: str = "auto"
     stability: str = "final"
+    #: analysis.type = "continuation": the path's keys
+    path: Continuation | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Continuation:
+    """The keys of a continuation (pseudo-arclength path following).
+
+    Attributes:
+        lambda_max, lambda_min: the path ends where the load factor reaches one of them.
+        max_steps: the path ends after this many steps.
+        ds, ds_min, ds_max: the first arclength step and the bounds of its adaptation.
+        branch: "primary", or "bifurcated" (switch at the first bifurcation).
+        branch_direction: +1 or -1, which side of the bifurcated branch.
+    """
+
+    lambda_max: float
+    lambda_min: float
+    max_steps: int
+    ds: float
+    ds_min: float
+    ds_max: float
+    branch: str = "primary"
+    branch_direction: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class Imperfection:
+    """A geometric imperfection: buckling mode ``mode`` (1: the lowest) of the perfect rod's
+    reference state under the scene's loads, scaled to the largest nodal displacement
+    ``amplitude`` (its sign flips the mode), added to the stress-free centreline."""
+
+    mode: int
+    amplitude: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -302,6 +349,8 @@ class Output:
             frame and the multipliers mu, eta) for output (static scenes).
         checkpoint_every: a dynamic run writes its full state every this many steps into
             DIR/checkpoint/ (``fenics-rods run --restart DIR`` continues from it), or None.
+        path_plot: a continuation's path.png plots the load factor against this tip
+            quantity (:data:`PATH_PLOTS`; "auto": the tip coordinate that moves most).
     """
 
     dir: str | None
@@ -309,6 +358,7 @@ class Output:
     png: bool
     resultants: bool = False
     checkpoint_every: int | None = None
+    path_plot: str = "auto"
 
 
 @dataclass(frozen=True, slots=True)

@@ -15,11 +15,13 @@ from fenics_rods.scene.schema import (
     INERTIA,
     INITIAL_STATES,
     LOAD_TYPES,
+    PATH_PLOTS,
     POINT_LOADS,
     QUADRATURE_DEGREES,
     VECTOR_LOADS,
     Discretisation,
     Effects,
+    Imperfection,
     Initial,
     Load,
     Output,
@@ -31,6 +33,7 @@ from fenics_rods.scene.values import (
     Vec3,
     check_keys,
     is_positive,
+    norm,
     read_array_of_tables,
     read_bool,
     read_choice,
@@ -40,6 +43,7 @@ from fenics_rods.scene.values import (
     read_table,
     read_vector,
     require,
+    scaled,
     show,
 )
 
@@ -54,7 +58,9 @@ TOP_KEYS = (
     "solver",
     "output",
     "reference",  # read by fenics_rods.scene.reference (used by `fenics-rods study`)
+    "imperfection",
 )
+_IMPERFECTION_KEYS = ("mode", "amplitude")
 _INITIAL_KEYS = ("state", "load", "velocity", "mode", "amplitude", "angular_velocity", "center")
 _BC_KEYS = ("end", "type", "position", "direction", "twist", "rotation", "motion", "slide")
 _MOTION_KEYS = ("amplitude", "frequency")
@@ -71,7 +77,7 @@ _LOAD_KEYS = ("type", "end", "value", "at", "follower", "time_factor")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
-_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants", "checkpoint_every")
+_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants", "checkpoint_every", "path_plot")
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 
 
@@ -288,8 +294,14 @@ def parse_effects(value: object) -> Effects:
     if not (isinstance(torsion, bool) or torsion == "auto"):
         raise SceneError("effects.torsion", f'must be "auto", true or false, got {show(torsion)}')
     planar = table.get("planar", "auto")
-    if not (isinstance(planar, bool) or planar == "auto"):
-        raise SceneError("effects.planar", f'must be "auto", true or false, got {show(planar)}')
+    if isinstance(planar, list):  # the plane's normal, given
+        normal = read_direction(planar, "effects.planar")
+        planar = scaled(normal, 1.0 / norm(normal))
+    elif not (isinstance(planar, bool) or planar == "auto"):
+        raise SceneError(
+            "effects.planar",
+            f'must be "auto", true, false or a plane normal [nx, ny, nz], got {show(planar)}',
+        )
     inertia = read_choice(table.get("inertia", "auto"), "effects.inertia", INERTIA)
     damping = None
     if "damping" in table:
@@ -339,6 +351,21 @@ def parse_solver(value: object) -> dict[str, SolverValue]:
     return options
 
 
+def parse_imperfection(value: object) -> Imperfection:
+    table = read_table(value, "imperfection")
+    check_keys(table, "imperfection", _IMPERFECTION_KEYS)
+    mode = read_integer(
+        table.get("mode", 1), "imperfection.mode", "an integer >= 1", lambda n: n >= 1
+    )
+    amplitude = read_real(
+        require(table, "amplitude", "imperfection", "a nonzero number"),
+        "imperfection.amplitude",
+        "a nonzero number (the largest nodal displacement of the mode)",
+        lambda x: x != 0.0,
+    )
+    return Imperfection(mode, amplitude)
+
+
 def parse_output(value: object) -> Output:
     table = read_table(value, "output")
     check_keys(table, "output", _OUTPUT_KEYS)
@@ -358,4 +385,5 @@ def parse_output(value: object) -> Output:
             "an integer >= 1 (steps)",
             lambda n: n >= 1,
         ),
+        path_plot=read_choice(table.get("path_plot", "auto"), "output.path_plot", PATH_PLOTS),
     )

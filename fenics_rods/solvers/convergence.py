@@ -111,6 +111,9 @@ class ReferenceResidualTest:
     def __init__(self) -> None:
         self.reference = math.inf
         self.f0 = math.inf
+        #: Newton steps to take before any test may stop (1: the start is known not to
+        #: satisfy a constraint the first step enforces, e.g. a continuation's)
+        self.min_it = 0
 
     def start(self, fnorm: float) -> None:
         """Called at iteration 0 with the initial residual."""
@@ -123,7 +126,8 @@ class ReferenceResidualTest:
             return Reason.DIVERGED_FUNCTION_NANORINF
         if its == 0:
             self.start(fnorm)
-            return Reason.CONVERGED_FNORM_ABS if fnorm <= atol else Reason.ITERATING
+            stop = fnorm <= atol and self.min_it == 0
+            return Reason.CONVERGED_FNORM_ABS if stop else Reason.ITERATING
         reason = self.extra(its, xnorm, gnorm, fnorm)
         if fnorm <= atol:
             return Reason.CONVERGED_FNORM_ABS

@@ -14,6 +14,7 @@ continuing through it (a symmetric rod keeps its straight branch).
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -41,6 +42,13 @@ class Bracket:
     state: np.ndarray
     lowest: float
     negative: int
+    #: the path parameter the root is sought in (None: the load factor; continuation: the
+    #: arclength from the step's start)
+    param: float | None = None
+
+    @property
+    def at(self) -> float:
+        return self.load_factor if self.param is None else self.param
 
 
 @dataclass
@@ -57,6 +65,8 @@ class CriticalPoint:
     observed: dict = field(default_factory=dict)
     #: the critical mode's owned entries (a vector of the model's space), or None
     mode: np.ndarray | None = None
+    #: wall time of the location [s]
+    locate_time: float = 0.0
 
     def as_dict(self) -> dict:
         return {
@@ -69,7 +79,12 @@ class CriticalPoint:
             "lowest_eigenvalue": self.lowest_eigenvalue,
             "bracket_width": self.bracket_width,
             "iterations": self.iterations,
+            "locate_time_s": self.locate_time,
         } | self.observed
+
+
+#: move(param, start) -> (converged, reason): Newton to the path's state at ``param``
+Move = Callable[[float, Bracket], tuple[bool, str]]
 
 
 def locate(
@@ -79,27 +94,61 @@ def locate(
     above: Bracket,
     observe: Callable[[], dict] | None = None,
     max_it: int = 40,
+    move: Move | None = None,
+    place: Callable[[Bracket], None] | None = None,
 ) -> CriticalPoint | None:
     """The critical point between ``below`` and ``above`` (module docstring); the model is
-    left at the located state. None if a trial state or eigenvalue could not be found."""
+    left at the located state. None if a trial state or eigenvalue could not be found.
+
+    ``move`` finds the state at a path parameter (default: the load factor, by Newton at
+    that load factor from the nearer end of the bracket); ``place`` puts the model at a
+    bracket's converged state (default: the same Newton, from the state itself). A path
+    through a limit point is parametrised by its arclength instead (the continuation)."""
+
+    def by_load(lam: float, start: Bracket) -> tuple[bool, str]:
+        ok, _, reason = static.move_to(lam, start.state)
+        return ok, reason
+
+    move = by_load if move is None else move
+
+    def signed(b: Bracket) -> float:
+        """The crossing eigenvalue's distance from 0, signed by the side (the count of
+        negative eigenvalues is exact; the eigenvalue nearest 0 is the one that crosses)."""
+        return abs(b.lowest) if b.negative == below.negative else -abs(b.lowest)
+
     lo, hi = below, above
     side = 0  # Illinois: which end was kept last time (halve its value on a repeat)
-    mu_lo, mu_hi = lo.lowest, hi.lowest
+    mu_lo, mu_hi = signed(lo), signed(hi)
     its = 0
-    while its < max_it and abs(hi.load_factor - lo.load_factor) > LOCATE_RTOL * abs(hi.load_factor):
+    t0 = time.perf_counter()
+    scale = max(abs(hi.at), abs(lo.at))
+    while its < max_it and abs(hi.at - lo.at) > LOCATE_RTOL * scale:
         its += 1
-        lam = (lo.load_factor * mu_hi - hi.load_factor * mu_lo) / (mu_hi - mu_lo)
-        width = hi.load_factor - lo.load_factor
+        lam = (lo.at * mu_hi - hi.at * mu_lo) / (mu_hi - mu_lo)
+        width = hi.at - lo.at
         # keep the trial inside the bracket, off its ends (round-off in mu)
-        lam = min(max(lam, lo.load_factor + 1e-3 * width), hi.load_factor - 1e-3 * width)
-        start = lo if abs(lam - lo.load_factor) <= abs(hi.load_factor - lam) else hi
-        ok, _, reason = static.move_to(lam, start.state)
-        stability = check() if ok else None
+        lam = min(max(lam, lo.at + 1e-3 * width), hi.at - 1e-3 * width)
+        # a trial next to the root may not converge (K nearly singular): fall back on the
+        # bracket's midpoint, then on the quarter point nearer the regular end below
+        stability, proposal = None, lam
+        for lam in (proposal, 0.5 * (lo.at + hi.at), 0.75 * lo.at + 0.25 * hi.at):
+            start = lo if abs(lam - lo.at) <= abs(hi.at - lam) else hi
+            ok, reason = move(lam, start)
+            stability = check() if ok else None
+            if stability is not None and stability.lowest_eigenvalues:
+                break
+            log.info("critical point: no state at path parameter %.10g (%s)", lam, reason)
         if stability is None or not stability.lowest_eigenvalues:
-            log.warning("critical point: no state at load factor %.10g (%s)", lam, reason)
+            log.warning("critical point: no state at path parameter %.10g (%s)", lam, reason)
             return None
-        mu = stability.lowest_eigenvalues[0]
-        trial = Bracket(lam, static.model.u.x.array.copy(), mu, stability.negative_eigenvalues)
+        trial = Bracket(
+            float(static.model.load_factor.value),
+            static.model.u.x.array.copy(),
+            stability.nearest,
+            stability.negative_eigenvalues,
+            None if below.param is None else lam,
+        )
+        mu = signed(trial)
         if (mu > 0) == (mu_lo > 0):
             lo, mu_lo = trial, mu
             mu_hi = mu_hi / 2 if side == -1 else mu_hi
@@ -112,10 +161,13 @@ def locate(
             break
     # the located point: the bracket end nearer the root (its state is converged)
     best = lo if abs(lo.lowest) <= abs(hi.lowest) else hi
-    static.move_to(best.load_factor, best.state)
+    if place is None:
+        static.move_to(best.load_factor, best.state)
+    else:
+        place(best)
     check()  # the critical mode at the located state
-    kind = classify(static, check.lowest_mode)
-    mode = None if check.lowest_mode is None else check.lowest_mode.array.copy()
+    kind = classify(static, check.nearest_mode)
+    mode = None if check.nearest_mode is None else check.nearest_mode.array.copy()
     point = CriticalPoint(
         kind,
         best.load_factor,
@@ -126,6 +178,7 @@ def locate(
         abs(hi.load_factor - lo.load_factor),
         observe() if observe is not None else {},
         mode,
+        time.perf_counter() - t0,
     )
     log.info("critical point (%s) at load factor %.12g", kind, best.load_factor)
     return point
@@ -160,4 +213,4 @@ def residual_rate(static: StaticSolver) -> PETSc.Vec:
     return plus
 
 
-__all__ = ["BIFURCATION", "Bracket", "CriticalPoint", "classify", "locate", "residual_rate"]
+__all__ = ["BIFURCATION", "Bracket", "Move", "CriticalPoint", "classify", "locate", "residual_rate"]

@@ -47,6 +47,15 @@ class Stability:
     zero_eigenvalues: int = 0
     solve_time: float = 0.0
     notes: list[str] = field(default_factory=list)
+    #: eigenvalues below this in magnitude were taken for neutral directions (0: none)
+    neutral: float = 0.0
+
+    @property
+    def nearest(self) -> float:
+        """The computed eigenvalue nearest 0 that is not neutral (the one that crosses at a
+        critical point)."""
+        regular = [v for v in self.lowest_eigenvalues if abs(v) >= self.neutral]
+        return min(regular or self.lowest_eigenvalues, key=abs)
 
     def as_dict(self) -> dict:
         return {
@@ -84,23 +93,31 @@ class StabilityCheck:
         self.K = self.K_sum.create_matrix()
         self.M = assemble_matrix(self.M_form, bcs=bcs, diag=0.0)
         self.M.assemble()
-        #: the eigenvector of the lowest eigenvalue of the last call (None: none computed)
-        self.lowest_mode: PETSc.Vec | None = None
+        #: the eigenvector of the eigenvalue nearest 0 of the last call (None: none computed)
+        self.nearest_mode: PETSc.Vec | None = None
+        #: eigenvalues below this in magnitude are neutral directions, a symmetry of the state
+        #: (their sign is round-off): neither counted as unstable nor taken as the nearest
+        self.neutral = 0.0
+        #: the eigenvectors of the neutral eigenvalues of the last call
+        self.neutral_modes: list[PETSc.Vec] = []
 
     def __call__(self) -> Stability:
         t0 = time.perf_counter()
-        K, M = self.K, self.M
+        K = self.K
         K.zeroEntries()
         self.K_sum.matrix(K, self.bcs, diag=1.0)
         K.assemble()
-        M.zeroEntries()
-        assemble_matrix(M, self.M_form, bcs=self.bcs, diag=0.0)
-        M.assemble()
+        # M, the metric of the reference centreline, is assembled once (it does not change)
         scale = K.norm(PETSc.NormType.INFINITY)
         symmetric = bool(K.isSymmetric(1e-9 * scale))
-        lowest = self._lowest(symmetric) if self.count else []
+        inertia: tuple[int, int] | None = None
+        lowest = []
+        if self.count:
+            lowest, inertia = self._lowest(symmetric)
         if symmetric:
-            negative, zero = self._inertia()
+            # the shift-and-invert's own LDL^T factorisation of K (shift 0) gives the inertia;
+            # a second factorisation only if it did not (measured: half the check's time)
+            negative, zero = inertia if inertia is not None else self._inertia()
             method = "inertia (LDL^T, MUMPS)"
         else:
             negative = sum(1 for v in lowest if v < 0)
@@ -111,6 +128,17 @@ class StabilityCheck:
             notes.append(
                 f"{zero} zero pivot(s): a neutral direction (an unrestrained rigid motion)"
             )
+        neutral = [v for v in lowest if abs(v) < self.neutral]
+        if neutral:
+            # the inertia may count a neutral pivot either way: the count is that of the
+            # clearly negative computed eigenvalues (all of them, if the inertia has no more)
+            if negative <= len(lowest):
+                negative = sum(1 for v in lowest if v <= -self.neutral)
+            zero += len(neutral)
+            notes.append(
+                f"{len(neutral)} neutral direction(s) (|eigenvalue| below {self.neutral:.3g}): "
+                "a symmetry of the state, not counted as unstable"
+            )
         return Stability(
             stable=negative == 0 and zero == 0,
             negative_eigenvalues=int(negative),
@@ -119,6 +147,7 @@ class StabilityCheck:
             zero_eigenvalues=int(zero),
             solve_time=time.perf_counter() - t0,
             notes=notes,
+            neutral=self.neutral,
         )
 
     def _inertia(self) -> tuple[int, int]:
@@ -149,8 +178,10 @@ class StabilityCheck:
         ksp.destroy()
         return int(negative), int(zero)
 
-    def _lowest(self, symmetric: bool) -> list[float]:
-        """The ``count`` eigenvalues of K x = lambda M x nearest 0 (M-normalised)."""
+    def _lowest(self, symmetric: bool) -> tuple[list[float], tuple[int, int] | None]:
+        """The ``count`` eigenvalues of K x = lambda M x nearest 0 (M-normalised), and for a
+        symmetric K the (negative, zero) pivots of the LDL^T factorisation the
+        shift-and-invert about 0 used (None where it could not be read)."""
         eps = SLEPc.EPS().create(self.K.comm)
         eps.setOperators(self.K, self.M)
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
@@ -163,31 +194,67 @@ class StabilityCheck:
         ksp = st.getKSP()
         ksp.setType("preonly")
         pc = ksp.getPC()
-        pc.setType("lu")
+        inertia = None
+        options: dict[str, object] = {}
+        if symmetric:  # MUMPS's LDL^T, with the exact-inertia settings of _inertia
+            self.K.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+            pc.setType("cholesky")
+            options = {
+                "st_mat_mumps_icntl_13": 1,
+                "st_mat_mumps_icntl_24": 1,
+                "st_mat_mumps_cntl_3": 1e-12,
+            }
+        else:
+            pc.setType("lu")
         pc.setFactorSolverType("mumps")
+        opts = PETSc.Options()
+        for key, value in options.items():
+            opts[PREFIX + key] = value
+        eps.setOptionsPrefix(PREFIX)
         eps.setTolerances(1e-10, 500)
-        if self.lowest_mode is not None:  # one vector per check, not one per call
-            self.lowest_mode.destroy()
-            self.lowest_mode = None
+        if self.nearest_mode is not None:  # one vector per check, not one per call
+            self.nearest_mode.destroy()
+            self.nearest_mode = None
+        for mode in self.neutral_modes:
+            mode.destroy()
+        self.neutral_modes = []
+
         try:
+            try:
+                eps.setFromOptions()
+                eps.setUp()  # the factor reads its MUMPS options here
+            finally:
+                for key in options:
+                    del opts[PREFIX + key]
             eps.solve()
+            if symmetric:
+                negative, zero, _ = pc.getFactorMatrix().getInertia()
+                inertia = (int(negative), int(zero))
             pairs = sorted((eps.getEigenvalue(i).real, i) for i in range(eps.getConverged()))
             values = [v for v, _ in pairs]
-            if pairs:  # the mode of the lowest eigenvalue (critical points: its kind)
-                self.lowest_mode = self.K.createVecRight()
-                eps.getEigenvector(pairs[0][1], self.lowest_mode)
+            if pairs:  # the mode of the eigenvalue nearest 0 (critical points: its kind)
+                self.nearest_mode = self.K.createVecRight()
+                regular = [p for p in pairs if abs(p[0]) >= self.neutral] or pairs
+                eps.getEigenvector(min(regular, key=lambda p: abs(p[0]))[1], self.nearest_mode)
+                for value, i in pairs:
+                    if abs(value) < self.neutral:
+                        self.neutral_modes.append(self.K.createVecRight())
+                        eps.getEigenvector(i, self.neutral_modes[-1])
+
         except PETSc.Error as err:  # a singular K at the shift: reported, not raised
             log.warning("stability: the lowest eigenvalues were not computed (%s)", err)
             values = []
         eps.destroy()
-        return values[: self.count]
+        return values[: self.count], inertia
 
     def destroy(self) -> None:
         """Release the PETSc matrices (collective)."""
         self.K.destroy()
         self.M.destroy()
-        if self.lowest_mode is not None:
-            self.lowest_mode.destroy()
+        if self.nearest_mode is not None:
+            self.nearest_mode.destroy()
+        for mode in self.neutral_modes:
+            mode.destroy()
 
 
 __all__ = ["Stability", "StabilityCheck"]

@@ -151,12 +151,12 @@ class StaticSolver:
         correct = getattr(model, "correct_step", None)
         if correct is not None:  # e.g. the mixed model's gauge (an equivalent iterate)
             self.snes.setLineSearchPreCheck(lambda x, y: correct(x, y))
-        self._test = ReferenceResidualTest()
-        self.snes.setConvergenceTest(self._test)
+        self.test = ReferenceResidualTest()
+        self.snes.setConvergenceTest(self.test)
         self.snes.setConvergenceHistory(length=1000, reset=True)
         self._updates: list[float] = []
         self._history: list[float] = []
-        self._floor = RoundOffFloor(comm)
+        self.floor = RoundOffFloor(comm)
         self.snes.setMonitor(self._monitor)
         self._work = None
 
@@ -167,12 +167,12 @@ class StaticSolver:
             self._ptc.value = self._ptc_factor * fnorm
         if its == 0:
             self._updates = []
-            self._floor.jacobian_norm = None
+            self.floor.jacobian_norm = None
             return
         self._updates.append(float(snes.getSolutionUpdate().norm()))
         if its == 1:
             jac = snes.getJacobian()[0]
-            self._floor.jacobian_norm = float(jac.norm(PETSc.NormType.INFINITY))
+            self.floor.jacobian_norm = float(jac.norm(PETSc.NormType.INFINITY))
 
     def _residual_norm(self) -> float:
         """||F(u)|| at the current state and load factor (prescribed rows: u - g)."""
@@ -190,7 +190,7 @@ class StaticSolver:
         jac = self.problem.A
         self.snes.computeJacobian(self.model.u.x.petsc_vec, jac)
         norm = jac.norm(PETSc.NormType.INFINITY)
-        self._floor.measure_noise(fnorm, norm, self.model.u.x.array)
+        self.floor.measure_noise(fnorm, norm, self.model.u.x.array)
 
     def _solve_at(
         self, load_factor: float, start: np.ndarray, lift: bool = False
@@ -235,16 +235,16 @@ class StaticSolver:
             u.x.array[:] = start
             u.x.scatter_forward()
             predicted_norm = self._residual_norm()
-        if self._floor.at_round_off(predicted_norm, bool(getattr(model, "loaded", True))):
+        if self.floor.at_round_off(predicted_norm, bool(getattr(model, "loaded", True))):
             return self._accept_without_newton(predicted_norm)
-        self._test.reference = still
+        self.test.reference = still
         self.problem.solve()
         reason = self.snes.getConvergedReason()
         its = self.snes.getIterationNumber()
         self._history = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
         fnorm = float(self.snes.getFunctionNorm())
         finite = np.isfinite(fnorm) and bool(np.all(np.isfinite(u.x.array)))
-        small = fnorm <= max(1e-2 * still, self._floor.floor(start))
+        small = fnorm <= max(1e-2 * still, self.floor.floor(start))
         ok = reason > 0 and finite and small
         label = _REASONS.get(reason, str(reason))
         if reason > 0 and finite and not small:
@@ -371,7 +371,9 @@ class StaticSolver:
                 advice = (
                     "Use more rod.elements."
                     if "does not resolve" in reason
-                    else "Use more analysis.load_steps, or check the scene for an instability."
+                    else "Use more analysis.load_steps, or check the scene for an instability: "
+                    "past a limit point the load cannot rise (analysis.type = "
+                    '"continuation" follows the path through it).'
                 )
                 message = (
                     f"Newton did not converge at load factor {target:.6g} ({reason}) after "
