@@ -257,6 +257,47 @@ CASES["greenhill_continuation"] = (
 )
 
 
+# an imperfect column (mode 1 of the perfect one added to its shape: mixed principle) pushed
+# to twice the Euler load by continuation
+CASES["imperfect_column"] = (
+    cantilever(
+        24,
+        EA=1e6,
+        loads=[{"type": "force", "end": "end", "value": [-(math.pi**2) / 4, 0.0, 0.0]}],
+        rod={"stiffness": {"EA": 1e6, "EI1": 1.0, "EI2": 1.3, "GJ": 1.0}},
+        imperfection={"mode": 1, "amplitude": 1e-3},
+        analysis={"type": "continuation", "lambda_max": 2.0},
+    ),
+    "alternate",
+)
+
+# Michell's ring twisted through its seam past its critical twist (a neutral direction held by
+# the phase condition)
+CASES["michell"] = (
+    {
+        "rod": {
+            "shape": "ring",
+            "radius": 1.0,
+            "elements": 24,
+            "seam_twist": 1.2 * 2 * math.pi * math.sqrt(3),
+            "stress_free": "straight",
+            "stiffness": {"EA": 1e4, "EI": 1.0, "GJ": 1.0},
+        },
+        "bc": [{"end": "start", "type": "clamped"}],
+        "analysis": {"type": "continuation"},
+    },
+    "alternate",
+)
+
+
+#: cases whose states are unique only up to a continuous symmetry (a neutral direction): the
+#: ring may sit anywhere on the symmetry's orbit (turned about its seam's tangent against a
+#: uniform material rotation; where depends on round-off in the start's solve), so 2 ranks are
+#: compared with the serial run by what the symmetry leaves unchanged: energy, stability,
+#: critical points and the clamped seam
+ORBITS = {"michell"}
+
+
 def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """Tip, vertex positions (sorted by S) and Newton iterations of one case."""
     data, orientation = CASES[name]
@@ -272,6 +313,7 @@ def solve_case(name: str, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
         "omega": result.summary.get("modes", {}).get("omega"),
         "resultants": result.summary.get("resultants"),
         "stability": result.summary.get("stability"),
+        "energy": (result.history or [{}])[-1].get("energy"),
         "tip_history": [
             [r["tip_x"], r["tip_y"], r["tip_z"], r["total"], r["p_z"], r["L_x"], r["L_z"]]
             for r in result.history

@@ -327,3 +327,35 @@ def test_both_principles_locate_the_same_critical_load() -> None:
         assert point["kind"] == "bifurcation"
         factors[principle] = point["load_factor"]
     assert factors["mixed"] == pytest.approx(factors["four-field"], rel=1e-8)
+
+
+@pytest.mark.parametrize("ratio", [10.0, 100.0])
+def test_nonlinear_lateral_torsional_buckling_against_shooting(ratio: float) -> None:
+    """A cantilever strip (EI_weak = GJ = 1, EI_strong = ratio, EA = 1e4 ratio) under a dead
+    tip force in its stiff plane, by continuation (mixed principle): the bifurcation with the
+    in-plane pre-buckling bending included, against the shooting reference of the same rod
+    (the planar state's out-of-plane shooting Jacobian singular,
+    fenics_rods.references.lateral_torsional) to 1e-5 (32 el.: 1.3e-7 and 1.4e-7 measured,
+    order 4 from 16 to 64)."""
+    from fenics_rods.references.lateral_torsional import lateral_torsional_critical_load
+
+    reference = lateral_torsional_critical_load(ratio, EA=1e4 * ratio)
+    force = 1.2 * reference
+    data = cantilever(
+        32,
+        loads=[{"type": "force", "end": "end", "value": [0.0, -force, 0.0]}],
+        analysis={"type": "continuation", "ds": 0.1},
+    )
+    data["rod"]["stiffness"] = {
+        "EA": 1e4 * ratio,
+        "EI1": ratio,
+        "EI2": 1.0,
+        "GJ": 1.0,
+        "orientation": [0.0, 0.0, 1.0],
+    }
+    result = solve(data)
+    assert result.summary["model"]["principle"] == "mixed"
+    [point] = result.summary["critical_points"]
+    assert point["kind"] == "bifurcation"
+    assert point["negative_eigenvalues"] == {"before": 0, "after": 1}
+    assert point["load_factor"] * force == pytest.approx(reference, rel=1e-5)

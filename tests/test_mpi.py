@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from mpi_cases import CASES, exterior_facets, solve_case
+from mpi_cases import CASES, ORBITS, exterior_facets, solve_case
 
 from fenics_rods.references import extensible_elastica
 
@@ -32,8 +32,11 @@ def test_two_ranks_match_serial(parallel, name):
     for key in ("position", "director"):
         assert np.allclose(par["tip"][key], serial["tip"][key], rtol=0, atol=1e-10), key
     assert math.isclose(par["tip"]["twist"], serial["tip"]["twist"], abs_tol=1e-10)
-    diff = np.max(np.abs(np.array(par["vertices"]) - np.array(serial["vertices"])))
-    assert diff <= 1e-10
+    if name in ORBITS:  # unique up to a symmetry: what it leaves unchanged (mpi_cases.ORBITS)
+        assert par["energy"] == pytest.approx(serial["energy"], rel=1e-9)
+    else:
+        diff = np.max(np.abs(np.array(par["vertices"]) - np.array(serial["vertices"])))
+        assert diff <= 1e-10
     if serial["stability"] is not None:
         # the same count; the lowest eigenvalues to the round-off of a tangent with
         # EA L^2/EI = 1e8 (measured: 3.4e-8 relative on the graded case)

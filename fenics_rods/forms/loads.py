@@ -14,6 +14,13 @@ def force_work(force: Expr, dr: Expr) -> Expr:
     return ufl.dot(force, dr)
 
 
+def centrifugal_force(rho_a: Expr, omega: Expr, arm: Expr) -> Expr:
+    """-rho A omega x (omega x (r - c)) = rho A [|omega|^2 (r - c) - (omega.(r - c)) omega]:
+    the force per reference length on a rod at rest in a frame spinning at omega about c
+    (r - c = ``arm``), the gradient of the potential -rho A |omega x (r - c)|^2 / 2."""
+    return rho_a * (ufl.dot(omega, omega) * arm - ufl.dot(omega, arm) * omega)
+
+
 def torque_work(torque: Expr, dpsi: Expr) -> Expr:
     """T delta psi: the tangent moment conjugate to the twist psi (eq-ti-v)."""
     return torque * dpsi

@@ -34,7 +34,7 @@ from fenics_rods.rotations import orthonormal_basis
 from fenics_rods.supports import EndSupport, Support, end_support
 
 #: the loads every principle applies alike (through the centreline)
-FORCES = ("force", "distributed_force", "gravity")
+FORCES = ("force", "distributed_force", "gravity", "centrifugal")
 
 
 class LoadSpec(Protocol):
@@ -219,6 +219,11 @@ class RodModel(InertiaForms):
             elif spec.type == "gravity":
                 rho_a = fem.Constant(domain, default_scalar_type(self.mass_per_length))
                 work += loads.force_work(lam * rho_a * value, dr) * line.jacobian * dx
+            elif spec.type == "centrifugal":  # value = omega; it follows r (its Jacobian too)
+                rho_a = fem.Constant(domain, default_scalar_type(self.mass_per_length))
+                centre = fem.Constant(domain, np.asarray(spec.center, dtype=default_scalar_type))
+                force = loads.centrifugal_force(rho_a, value, line.r - centre)
+                work += loads.force_work(lam * force, dr) * line.jacobian * dx
             else:  # pragma: no cover - the principles pass forces only
                 raise ValueError(f"not a force: {spec.type!r}")
         return work

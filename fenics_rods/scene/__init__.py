@@ -24,6 +24,7 @@ from fenics_rods.scene.checks import (
     free_modal,
 )
 from fenics_rods.scene.derived import resolve_inertia, resolve_plane_normal
+from fenics_rods.scene.load_table import parse_loads
 from fenics_rods.scene.motion import check_motion
 from fenics_rods.scene.principle import choose_principle
 from fenics_rods.scene.problem import Scene
@@ -48,7 +49,6 @@ from fenics_rods.scene.tables import (
     parse_effects,
     parse_imperfection,
     parse_initial,
-    parse_loads,
     parse_output,
     parse_solver,
 )
@@ -167,6 +167,13 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
             "of forces at equilibrium); remove it or set it to false for a dynamic scene",
         )
     for k, load in enumerate(loads):
+        if load.type == "centrifugal" and analysis.type == "dynamic":
+            raise SceneError(
+                f"load[{k}].type",
+                "a centrifugal load is the force of the co-rotating frame, for statics; a "
+                "dynamic run is in the inertial frame: spin the rod with initial.angular_velocity"
+                " (and release it from its steady state with a centrifugal [[initial.load]])",
+            )
         if load.time_factor is not None and analysis.type != "dynamic":
             raise SceneError(
                 f"load[{k}].time_factor",

@@ -7,11 +7,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from fenics_rods.errors import SceneError
+from fenics_rods.scene.plane import given_plane, scene_plane
 from fenics_rods.scene.schema import (
     BC,
     PLANAR_TOL,
     TORSION_LOADS,
-    VECTOR_LOADS,
     Analysis,
     Effects,
     Initial,
@@ -19,7 +19,6 @@ from fenics_rods.scene.schema import (
     Rod,
 )
 from fenics_rods.scene.values import (
-    Vec3,
     cross,
     dot,
     norm,
@@ -191,38 +190,12 @@ def check_buckling(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], analysis:
 def check_mass(rod: Rod, loads: Sequence[Load]) -> None:
     """Gravity needs a mass per length."""
     for k, load in enumerate(loads):
-        if load.type == "gravity" and rod.rhoA is None:
+        if load.type in ("gravity", "centrifugal") and rod.rhoA is None:
             raise SceneError(
                 f"load[{k}].type",
-                "gravity needs a mass per length: give rod.inertia.rhoA, or rod.section with "
-                "rod.material.density",
+                f"{load.type} needs a mass per length: give rod.inertia.rhoA, or rod.section "
+                "with rod.material.density",
             )
-
-
-def scene_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load]) -> Vec3 | None:
-    """The plane normal determined by the scene's moments, or else by its in-plane vectors."""
-    for load in loads:
-        if load.type == "moment" and norm(load.value) > 0:
-            n = norm(load.value)
-            return (load.value[0] / n, load.value[1] / n, load.value[2] / n)
-    vectors = [ld.value for ld in loads if ld.type in VECTOR_LOADS and ld.type != "moment"]
-    for bc in bcs:
-        if bc.position is not None:
-            vectors.append(tuple(p - o for p, o in zip(bc.position, rod.origin, strict=True)))
-        if bc.direction is not None:
-            vectors.append(bc.direction)
-    normal = None
-    for v in vectors:
-        c = cross(rod.direction, v)
-        if norm(c) > 1e-9 * max(norm(v), 1e-300):
-            normal = tuple(x / norm(c) for x in c)
-            break
-    if normal is None:
-        return None
-    for v in vectors:
-        if abs(dot(v, normal)) > PLANAR_TOL * max(norm(v), rod.length):
-            return None
-    return normal
 
 
 def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool) -> None:
@@ -264,31 +237,6 @@ def check_inertia(rod: Rod, effects: Effects, analysis: Analysis, torsion: bool)
                 '"rotary+spin" gives the twist psi a rate, but psi is not a field: set '
                 "effects.torsion = true",
             )
-
-
-def given_plane(rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], normal: Vec3) -> Vec3:
-    """effects.planar given as a plane normal: the rod, its forces and support targets must
-    lie in the plane, its moments normal to it (else SceneError)."""
-    vectors = [("rod.direction", rod.direction)]
-    for k, ld in enumerate(loads):
-        if ld.type in VECTOR_LOADS and ld.type != "moment":
-            vectors.append((f"load[{k}].value", ld.value))
-        if ld.type == "moment" and norm(cross(ld.value, normal)) > PLANAR_TOL * norm(ld.value):
-            raise SceneError(f"load[{k}].value", "a moment must be normal to effects.planar")
-    for k, bc in enumerate(bcs):
-        if bc.position is not None:
-            offset = tuple(p - o for p, o in zip(bc.position, rod.origin, strict=True))
-            vectors.append((f"bc[{k}].position", offset))
-        if bc.direction is not None:
-            vectors.append((f"bc[{k}].direction", bc.direction))
-    if rod.shape.kind != "straight":
-        raise SceneError("effects.planar", "a plane normal is for straight rods so far")
-    for key, v in vectors:
-        if abs(dot(v, normal)) > PLANAR_TOL * max(norm(v), rod.length):
-            raise SceneError(
-                key, f"does not lie in the plane normal to effects.planar = {show(normal)}"
-            )
-    return normal
 
 
 def check_planar_effect(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from fenics_rods.scene.checks import given_plane, scene_plane
+from fenics_rods.scene.plane import given_plane, scene_plane
 from fenics_rods.scene.schema import BC, Analysis, Effects, Load, Rod
 from fenics_rods.scene.values import Vec3
 

@@ -12,7 +12,7 @@ from fenics_rods.scene.values import Vec3
 ENDS = ("start", "end")
 BC_TYPES = ("clamped", "pinned", "free")
 POINT_LOADS = ("force", "moment", "torque")
-LOAD_TYPES = (*POINT_LOADS, "distributed_force", "distributed_torque", "gravity")
+LOAD_TYPES = (*POINT_LOADS, "distributed_force", "distributed_torque", "gravity", "centrifugal")
 VECTOR_LOADS = ("force", "moment", "distributed_force", "gravity")
 TORSION_LOADS = ("torque", "distributed_torque")
 SHAPES = ("circle", "annulus", "rectangle", "ellipse", "square")
@@ -180,7 +180,8 @@ class Load:
 
     Attributes:
         type: one of "force", "moment", "torque", "distributed_force",
-            "distributed_torque", "gravity".
+            "distributed_torque", "gravity", "centrifugal" (the co-rotating frame's force of
+            a rod spinning at ``value`` = omega about ``center``).
         end: "start" or "end" for point loads at an end, None for distributed loads, gravity
             and point loads at an interior vertex.
         value: 3-vector (force, moment, distributed_force, gravity acceleration) or a
@@ -199,6 +200,8 @@ class Load:
     #: dynamic runs: the load's factor f(t), piecewise linear through (t_k, f_k), holding the
     #: first value before the first time and the last after the last; None: f = 1
     time_factor: tuple[tuple[float, float], ...] | None = None
+    #: a centrifugal load: the centre c of rho A omega x (omega x (r - c)) (value: omega)
+    center: Vec3 | None = None
 
     def factor(self, t: float) -> float:
         """f(t) of :attr:`time_factor` (1 without one)."""

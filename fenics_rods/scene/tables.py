@@ -6,6 +6,7 @@ import math
 import re
 
 from fenics_rods.errors import SceneError
+from fenics_rods.scene.load_table import parse_loads
 from fenics_rods.scene.schema import (
     AXIAL,
     BC,
@@ -14,21 +15,16 @@ from fenics_rods.scene.schema import (
     ENDS,
     INERTIA,
     INITIAL_STATES,
-    LOAD_TYPES,
     PATH_PLOTS,
-    POINT_LOADS,
     QUADRATURE_DEGREES,
-    VECTOR_LOADS,
     Discretisation,
     Effects,
     Imperfection,
     Initial,
-    Load,
     Output,
 )
 from fenics_rods.scene.values import (
     POSITIVE,
-    VECTOR,
     SolverValue,
     Vec3,
     check_keys,
@@ -73,7 +69,6 @@ _BC_TARGETS = {
     "motion": (("clamped", "pinned"), "can be shaken"),
     "slide": (("clamped", "pinned"), "can slide along its axis"),
 }
-_LOAD_KEYS = ("type", "end", "value", "at", "follower", "time_factor")
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
@@ -210,81 +205,6 @@ def parse_initial(value: object) -> Initial:
         angular_velocity=omega,
         center=center,
     )
-
-
-def parse_loads(value: object, prefix: str = "load") -> tuple[Load, ...]:
-    entries = read_array_of_tables(value, prefix)
-    loads = []
-    types = ", ".join(f'"{t}"' for t in LOAD_TYPES)
-    ends = ", ".join(f'"{e}"' for e in ENDS)
-    for k, raw in enumerate(entries):
-        key = f"{prefix}[{k}]"
-        table = read_table(raw, key)
-        check_keys(table, key, _LOAD_KEYS)
-        kind = read_choice(
-            require(table, "type", key, f"one of {types}"), f"{key}.type", LOAD_TYPES
-        )
-        end = at = None
-        if "at" in table:
-            if kind not in ("force", "moment"):
-                raise SceneError(
-                    f"{key}.at", f"is allowed only for a force or a moment, not for a {kind}"
-                )
-            if "end" in table:
-                raise SceneError(f"{key}.at", "give either end or at (an arc length), not both")
-            at = read_real(table["at"], f"{key}.at", "an arc length S >= 0", lambda x: x >= 0)
-        elif kind in POINT_LOADS:
-            end = read_choice(
-                require(table, "end", key, f"one of {ends} for a {kind} (or at = S)"),
-                f"{key}.end",
-                ENDS,
-            )
-        elif "end" in table:
-            raise SceneError(
-                f"{key}.end",
-                f"is allowed only for the point loads force, moment and torque, not for {kind}",
-            )
-        load_value: Vec3 | float
-        if kind in VECTOR_LOADS:
-            load_value = read_vector(require(table, "value", key, VECTOR), f"{key}.value")
-        else:
-            load_value = read_real(require(table, "value", key, "a finite number"), f"{key}.value")
-        follower = table.get("follower", False)
-        if not isinstance(follower, bool):
-            raise SceneError(f"{key}.follower", f"must be true or false, got {show(follower)}")
-        if "follower" in table and kind != "moment":
-            raise SceneError(f"{key}.follower", f"is used only with a moment, not a {kind}")
-        factor = None
-        if "time_factor" in table:
-            factor = _time_factor(table["time_factor"], f"{key}.time_factor")
-        loads.append(
-            Load(
-                type=kind,
-                end=end,
-                value=load_value,
-                follower=follower,
-                at=at,
-                time_factor=factor,
-            )
-        )
-    return tuple(loads)
-
-
-def _time_factor(value: object, key: str) -> tuple[tuple[float, float], ...]:
-    """[[t0, f0], [t1, f1], ...]: finite pairs, times strictly increasing."""
-    what = "a list of [t, f] pairs of finite numbers with increasing times"
-    if not isinstance(value, list) or not value:
-        raise SceneError(key, f"must be {what}, got {show(value)}")
-    pairs = []
-    for i, pair in enumerate(value):
-        if not isinstance(pair, list) or len(pair) != 2:
-            raise SceneError(f"{key}[{i}]", f"must be a pair [t, f], got {show(pair)}")
-        t = read_real(pair[0], f"{key}[{i}][0]", "a finite time", math.isfinite)
-        f = read_real(pair[1], f"{key}[{i}][1]", "a finite factor", math.isfinite)
-        if pairs and t <= pairs[-1][0]:
-            raise SceneError(f"{key}[{i}]", f"times must increase: {t} after {pairs[-1][0]}")
-        pairs.append((t, f))
-    return tuple(pairs)
 
 
 def parse_effects(value: object) -> Effects:

@@ -17,6 +17,7 @@ solution, which R and N fix exactly. A neutral direction n of the branch (a cont
 symmetry, K n ~ 0) adds a column n and the phase condition q.(u - u_k) = 0, q ~ M n
 (:meth:`ArclengthCorrector._bordered`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
