@@ -196,3 +196,21 @@ def test_every_support_is_drawn(kind: str, tmp_path: Path) -> None:
     a, b = _read_rgb(plain), _read_rgb(marked)
     _assert_rod_visible(b)
     assert np.mean(np.any(a != b, axis=2)) > 0.002  # the symbols changed the picture
+
+
+def test_dynamic_run_draws_its_energy_history(tmp_path: Path) -> None:
+    """A dynamic run with output.png writes history.png (the energies, the work and the
+    balance's drift against time) next to rod.png; the image is not blank."""
+    from scenes import SWING_TOML, run_cli_scene
+
+    toml = SWING_TOML.format(EA=1e4, t_end=0.2, extra="", output="")
+    toml = toml.replace("png = false", "png = true")
+    proc, summary = run_cli_scene(toml, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert summary["converged"]
+    png = tmp_path / "out" / "history.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    from matplotlib.image import imread
+
+    image = imread(png)[..., :3]
+    assert np.mean(np.any(image < 0.5, axis=-1)) > 0.01  # lines and text, not a blank page

@@ -19,6 +19,7 @@ from fenics_rods.models.base import RodModel
 from fenics_rods.runner.build import build_model, section_inertia, static_solver
 from fenics_rods.runner.files import commit_files
 from fenics_rods.runner.momenta import Momenta, drifts
+from fenics_rods.runner.picture import plot_history_file
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
@@ -332,7 +333,12 @@ def run_dynamic(
     files: dict[str, Path] = {}
     if stage is not None:
         timing = (t_start, clock)
-        files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing)
+        extra = (
+            ["history.png"]
+            if scene.output.png and plot_history_file(history, scene, stage, comm)
+            else []
+        )
+        files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing, extra)
     finish_times(summary, t_start, clock)
     empty = StaticResult(ok, [], summary["newton_iterations"], 0, 0.0, 0.0)
     return RunResult(ok, model, empty, summary, history, files)

@@ -79,4 +79,19 @@ def render(model: RodModel, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
     return bool(comm.bcast(ok, root=0))
 
 
-__all__ = ["render", "support_symbols"]
+def plot_history_file(history: list[dict], scene: Scene, stage, comm: MPI.Comm) -> bool:
+    """history.png of a dynamic run on rank 0 (fenics_rods.render_history); False, with a
+    warning, where it cannot be drawn (the results stand without it)."""
+    ok = False
+    if comm.rank == 0 and history:
+        try:
+            from fenics_rods.render_history import plot_history
+
+            plot_history(history, stage.path("history.png"), title=Path(scene.source).stem)
+            ok = True
+        except Exception as err:
+            log.warning("history.png was not written: %s", err)
+    return bool(comm.bcast(ok, root=0))
+
+
+__all__ = ["plot_history_file", "render", "support_symbols"]
