@@ -283,9 +283,10 @@ def test_a_loaded_twist_without_inertia_is_refused(inertia, principle, refused):
 
 
 def test_mixed_distributed_torque_without_a_clamp_is_refused():
-    """The mixed principle measures a distributed torque's twist from a clamped end; a rod
-    without a clamp (pinned-pinned, or pinned and free in a dynamic run) is refused with a
-    reason naming the supports, never given a lever arm from a clamp it does not have."""
+    """A distributed torque's work holds for any supports (its lever arm includes the
+    start's virtual turn about the tangent), but a rod without a clamp (pinned-pinned, or
+    pinned and free in a dynamic run) holds no twist: refused with a reason naming the
+    supports."""
     from fenics_rods.errors import SceneError
 
     data = cantilever(

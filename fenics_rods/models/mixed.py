@@ -5,6 +5,8 @@ k at each vertex), their gauge, the rotational loads, and the shared machinery o
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
@@ -19,6 +21,18 @@ from fenics_rods.models import description
 from fenics_rods.models.base import FORCES, LoadSpec, RodModel
 from fenics_rods.models.resolution import FrameCheck
 from fenics_rods.supports import Support
+
+
+@dataclass(frozen=True)
+class _Point:
+    """A point of the rod for :meth:`RodModel.at_point` (an end, or an arc length)."""
+
+    end: str | None
+    at: float | None = None
+
+
+#: the start vertex (the seam of a closed rod)
+_START = _Point("start")
 
 
 def reference_frames(curve, turn: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -249,8 +263,8 @@ class MixedModel(RodModel):
         "moment": M . delta theta at the end (dead, or follower with ``follower``);
         "torque": the psi-conjugate moment T delta psi(end), psi(end) - psi(other end) =
         +-int tau dS (psi is eliminated, eq-mix-el-cons), exact when the other end fixes the
-        twist; "distributed_torque" likewise, int t delta psi dS with psi measured from the
-        clamped end.
+        twist; "distributed_torque" likewise, int t delta psi dS for any supports (psi's
+        virtual change at the start, the section's turn about its tangent there, included).
         """
         work = super().external_work_form(v)
         domain, dx, lam = self.rod.mesh, self.dx(), self.load_factor
@@ -274,17 +288,14 @@ class MixedModel(RodModel):
                 sign = 1.0 if spec.end == "end" else -1.0
                 work += sign * loads.torque_work(lam * value, dtau) * self.line.jacobian * dx
             elif spec.type == "distributed_torque":
-                # int t dpsi dS with dpsi(S) = int_0^S dtau (psi fixed at a clamped start) is,
-                # after swapping the integrals, int t (L - S) dtau dS; from a clamped end,
-                # dpsi(S) = -int_S^L dtau gives -int t S dtau dS
-                s = self.rod.arclength
-                start = self.supports.get("start")
-                lever = (
-                    self.rod.curve.length - s
-                    if start is not None and start.type == "clamped"
-                    else -s
-                )
+                # int t dpsi dS with dpsi(S) = dpsi(0) + int_0^S dtau is, after swapping the
+                # integrals, int t (L - S) dtau dS + (int t dS) dpsi(0), dpsi(0) = delta theta.d
+                # at the start vertex (the section's virtual turn about its tangent there): for
+                # any supports (a clamp at the start makes it 0; one at the end, -int dtau)
+                lever = self.rod.curve.length - self.rod.arclength
                 work += loads.torque_work(lam * value, dtau) * lever * self.line.jacobian * dx
+                total = ufl.as_vector([0.0, 0.0, lam * value * self.rod.curve.length])
+                work += self.at_point(_START, mixed.moment_work(total, frame, vary, True))
             else:  # pragma: no cover - the scene validates load types
                 raise ValueError(f"unknown load type {spec.type!r}")
         return work
