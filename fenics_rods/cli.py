@@ -1,4 +1,5 @@
-"""The ``fenics-rods`` command (run, check, study): argv, logging, exceptions -> exit codes."""
+"""The ``fenics-rods`` command (run, check, study, batch): argv, logging, exceptions -> exit
+codes."""
 
 from __future__ import annotations
 
@@ -65,6 +66,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     study.add_argument("--out", help="output folder (default out/study-<scene name>)")
     study.add_argument("-v", "--verbose", action="store_true", help="log every run")
+    batch = sub.add_parser(
+        "batch",
+        help="solve many scene files into one folder with one summary table (under mpirun "
+        "the scenes are dealt over the ranks, each solved whole on one)",
+    )
+    batch.add_argument("scenes", nargs="+", help="scene files (TOML)")
+    batch.add_argument("--out", default="out/batch", help="output folder (default out/batch)")
+    batch.add_argument("-v", "--verbose", action="store_true", help="log every scene")
     return parser
 
 
@@ -162,6 +171,26 @@ def _study(args: argparse.Namespace, comm, say) -> int:
     return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
 
 
+def _batch(args: argparse.Namespace, comm, say) -> int:
+    """fenics-rods batch: every scene, one table, and the exit status."""
+    from fenics_rods.errors import SceneError
+    from fenics_rods.study.batch import run_batch
+
+    _no_petsc_signal_handler()
+    try:
+        result = run_batch(args.scenes, args.out, comm)
+    except SceneError as err:
+        say(f"fenics-rods: bad input: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    failed = [r["scene"] for r in result.rows if not r["converged"]]
+    say(
+        f"batch: {len(result.rows)} scenes in {result.wall_time:.1f} s"
+        + (f", NOT converged: {', '.join(failed)}" if failed else ", all converged")
+        + f"; results in {result.out_dir}/ (batch.md, batch.csv)"
+    )
+    return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``fenics-rods``; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -175,6 +204,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     if args.command == "study":
         return _study(args, comm, say)
+    if args.command == "batch":
+        return _batch(args, comm, say)
     try:
         scene = load_scene(args.scene)
         if args.command == "check":
