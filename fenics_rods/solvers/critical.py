@@ -159,8 +159,16 @@ def locate(
             side = 1
         if mu == 0.0:
             break
-    # the located point: the bracket end nearer the root (its state is converged)
+    # the located state: the bracket end nearer the root (its state is converged); the load
+    # factor: the root of the eigenvalue interpolated linearly across the final bracket (the
+    # eigenvalues next to the root carry the eigensolver's and Newton's round-off, which
+    # stalls the bracketing near 1e-9 of mu's scale: measured, 2 ranks then differed from
+    # the serial run by 8e-10 in lambda with the nearer end, 1e-12 with the interpolation)
     best = lo if abs(lo.lowest) <= abs(hi.lowest) else hi
+    f_lo, f_hi = signed(lo), signed(hi)
+    share = f_lo / (f_lo - f_hi) if f_lo != f_hi else 0.5
+    share = min(max(share, 0.0), 1.0)
+    located = lo.load_factor + share * (hi.load_factor - lo.load_factor)
     if place is None:
         static.move_to(best.load_factor, best.state)
     else:
@@ -170,7 +178,7 @@ def locate(
     mode = None if check.nearest_mode is None else check.nearest_mode.array.copy()
     point = CriticalPoint(
         kind,
-        best.load_factor,
+        located,
         below.negative,
         above.negative,
         best.lowest,
@@ -180,7 +188,7 @@ def locate(
         mode,
         time.perf_counter() - t0,
     )
-    log.info("critical point (%s) at load factor %.12g", kind, best.load_factor)
+    log.info("critical point (%s) at load factor %.12g", kind, located)
     return point
 
 
