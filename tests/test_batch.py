@@ -29,7 +29,7 @@ def scene_files(folder: Path) -> list[Path]:
         "[rod]\nlength = 1.0\nelements = 16\n[rod.stiffness]\nEA = 1e6\nEI = 1.0\n"
         '[[bc]]\nend = "start"\ntype = "clamped"\n'
         '[[load]]\ntype = "force"\nend = "end"\nvalue = [-2.4674011002723395, 0.0, 0.0]\n'
-        '[effects]\nplanar = [0.0, 0.0, 1.0]\n'
+        "[effects]\nplanar = [0.0, 0.0, 1.0]\n"
         '[analysis]\ntype = "continuation"\nlambda_max = 2.0\nbranch = "bifurcated"\n'
         "[output]\npng = false\n"
     )
@@ -55,9 +55,10 @@ def test_batch_serial_and_on_two_ranks(tmp_path: Path, run_mpi) -> None:
     for name in ("elastica", "column"):
         summary = json.loads((tmp_path / "serial" / name / "summary.json").read_text())
         assert summary["converged"] and summary["mpi_size"] == 1
-    assert "| column | yes | four-field | continuation |" in (
-        tmp_path / "serial" / "batch.md"
-    ).read_text()
+    assert (
+        "| column | yes | four-field | continuation |"
+        in (tmp_path / "serial" / "batch.md").read_text()
+    )
     proc = run_mpi(
         ["-m", "fenics_rods", "batch", *map(str, files), "--out", str(tmp_path / "two")], n=2
     )

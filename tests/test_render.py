@@ -214,3 +214,36 @@ def test_dynamic_run_draws_its_energy_history(tmp_path: Path) -> None:
 
     image = imread(png)[..., :3]
     assert np.mean(np.any(image < 0.5, axis=-1)) > 0.01  # lines and text, not a blank page
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_dynamic_run_animates_its_motion(tmp_path: Path, ranks: int, run_mpi) -> None:
+    """output.animation = true: rod.gif with one frame per output step (t = 0 included), the
+    rod drawn in the plane it swings in; the same frames on 2 ranks (the centreline gathered
+    from both)."""
+    from PIL import Image
+    from scenes import SWING_TOML
+
+    toml = SWING_TOML.format(EA=1e4, t_end=0.2, extra="output_every = 5", output="animation = true")
+    scene = tmp_path / "swing.toml"
+    scene.write_text(toml)
+    out = tmp_path / "out"
+    args = ["-m", "fenics_rods", "run", str(scene), "--out", str(out)]
+    if ranks == 1:
+        import subprocess
+
+        proc = subprocess.run([sys.executable, *args], capture_output=True, text=True)
+    else:
+        proc = run_mpi(args, n=2)
+    assert proc.returncode == 0, proc.stderr
+    with Image.open(out / "rod.gif") as gif:
+        assert gif.n_frames == 5  # t = 0, 0.05, ..., 0.2
+
+
+def test_animation_is_for_dynamic_runs() -> None:
+    from fenics_rods.scene import parse_scene
+    from fenics_rods.scene.examples import cantilever
+
+    with pytest.raises(SceneError) as err:
+        parse_scene(cantilever(4, output={"animation": True}))
+    assert err.value.key == "output.animation"

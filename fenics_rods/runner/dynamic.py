@@ -19,7 +19,7 @@ from fenics_rods.models.base import RodModel
 from fenics_rods.runner.build import build_model, section_inertia, static_solver
 from fenics_rods.runner.files import commit_files
 from fenics_rods.runner.momenta import Momenta, drifts
-from fenics_rods.runner.picture import plot_history_file
+from fenics_rods.runner.picture import animate, plot_history_file
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
@@ -229,6 +229,12 @@ def run_dynamic(
 
     steps = max(1, int(round(an.t_end / an.dt)))
     history: list[dict] = []
+    frames: list[tuple[float, np.ndarray]] = []  # rod.gif's (output.animation)
+
+    def frame(t: float) -> None:
+        nodal = io.gather_centreline(model, comm) if scene.output.animation else None
+        if nodal is not None:
+            frames.append((t, nodal["r"]))
 
     def record(t: float, its: int) -> None:
         state = model.end_state("end")
@@ -246,6 +252,7 @@ def run_dynamic(
         energies.timed_work, energies.last = resumed.meta["timed"]
     else:
         record(0.0, 0)
+        frame(0.0)
     rejected, stepping = 0, Stopwatch(clock)
     stopped: dict = {}
     every = scene.output.checkpoint_every
@@ -273,6 +280,8 @@ def run_dynamic(
                 )
             if writer is not None and (k % an.output_every == 0 or signum):
                 writer.write(k * an.dt)
+            if k % an.output_every == 0 or signum:
+                frame(k * an.dt)
             if signum:
                 stopped = {"signal": stop.name(signum), "t": k * an.dt, "steps": k}
                 ok = False
@@ -338,6 +347,8 @@ def run_dynamic(
             if scene.output.png and plot_history_file(history, scene, stage, comm)
             else []
         )
+        if scene.output.animation and animate(frames, scene, stage, comm):
+            extra.append("rod.gif")
         files = commit_files(stage, out_dir, scene, model, comm, summary, history, timing, extra)
     finish_times(summary, t_start, clock)
     empty = StaticResult(ok, [], summary["newton_iterations"], 0, 0.0, 0.0)

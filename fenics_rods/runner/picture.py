@@ -94,4 +94,29 @@ def plot_history_file(history: list[dict], scene: Scene, stage, comm: MPI.Comm) 
     return bool(comm.bcast(ok, root=0))
 
 
-__all__ = ["plot_history_file", "render", "support_symbols"]
+def animate(frames: list, scene: Scene, stage, comm: MPI.Comm) -> bool:
+    """rod.gif of a dynamic run's output steps on rank 0 (fenics_rods.render_animation);
+    False, with a warning, where it cannot be drawn."""
+    ok = False
+    if comm.rank == 0 and frames:
+        try:
+            from fenics_rods.render_animation import write_animation
+            from fenics_rods.render_geometry import planar_normal
+
+            # a motion that stays in a plane is drawn in it (dynamics is solved in 3D)
+            view = scene.plane_normal
+            if view is None:
+                view = planar_normal(np.vstack([r for _, r in frames]))
+            write_animation(
+                frames,
+                stage.path("rod.gif"),
+                title=Path(scene.source).stem,
+                view_normal=None if view is None else np.asarray(view),
+            )
+            ok = True
+        except Exception as err:
+            log.warning("rod.gif was not written: %s", err)
+    return bool(comm.bcast(ok, root=0))
+
+
+__all__ = ["animate", "plot_history_file", "render", "support_symbols"]

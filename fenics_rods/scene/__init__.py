@@ -153,6 +153,8 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
                 "bc",
                 f'the {bc.end} motion is used only with analysis.type = "dynamic"',
             )
+    if output.animation and analysis.type != "dynamic":
+        raise SceneError("output.animation", 'is the motion of analysis.type = "dynamic"')
     if "path_plot" in data.get("output", {}) and analysis.type != "continuation":
         raise SceneError("output.path_plot", 'is used only with analysis.type = "continuation"')
     if output.checkpoint_every is not None and analysis.type != "dynamic":

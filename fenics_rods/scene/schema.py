@@ -362,6 +362,8 @@ class Output:
     resultants: bool = False
     checkpoint_every: int | None = None
     path_plot: str = "auto"
+    #: a dynamic run writes rod.gif, its motion over the output steps
+    animation: bool = False
 
 
 @dataclass(frozen=True, slots=True)

@@ -72,7 +72,15 @@ _BC_TARGETS = {
 _EFFECTS_KEYS = ("torsion", "planar", "inertia", "damping")
 _DAMPING_KEYS = ("mass", "stiffness")
 _DISCRETISATION_KEYS = ("axial", "quadrature_degree")
-_OUTPUT_KEYS = ("dir", "xdmf", "png", "resultants", "checkpoint_every", "path_plot")
+_OUTPUT_KEYS = (
+    "dir",
+    "xdmf",
+    "png",
+    "resultants",
+    "checkpoint_every",
+    "path_plot",
+    "animation",
+)
 _OPTION_NAME = re.compile(r"[A-Za-z0-9_]+")
 
 
@@ -306,4 +314,5 @@ def parse_output(value: object) -> Output:
             lambda n: n >= 1,
         ),
         path_plot=read_choice(table.get("path_plot", "auto"), "output.path_plot", PATH_PLOTS),
+        animation=read_bool(table.get("animation", False), "output.animation"),
     )
