@@ -136,6 +136,8 @@ def _study(args: argparse.Namespace, comm, say) -> int:
     """fenics-rods study: the grid, its report, and the exit status."""
     import shlex
 
+    _no_petsc_signal_handler()  # before PETSc starts: a closed stdout is not a crash
+
     from fenics_rods.errors import SceneError
     from fenics_rods.study import run_study
 
@@ -173,10 +175,10 @@ def _study(args: argparse.Namespace, comm, say) -> int:
 
 def _batch(args: argparse.Namespace, comm, say) -> int:
     """fenics-rods batch: every scene, one table, and the exit status."""
+    _no_petsc_signal_handler()  # before PETSc starts (the imports below start it)
     from fenics_rods.errors import SceneError
     from fenics_rods.study.batch import run_batch
 
-    _no_petsc_signal_handler()
     try:
         result = run_batch(args.scenes, args.out, comm)
     except SceneError as err:
@@ -201,7 +203,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     comm = MPI.COMM_WORLD
     _setup_logging(comm.rank, getattr(args, "verbose", False))
-    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    say = _print if comm.rank == 0 else (lambda *a, **k: None)
     if args.command == "study":
         return _study(args, comm, say)
     if args.command == "batch":
@@ -257,6 +259,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not result.converged:
         say(f"fenics-rods: {s['message']}", file=sys.stderr)
     return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
+def _print(*args, **kwargs) -> None:
+    """print, quiet once the reader of stdout has gone (``fenics-rods check ... | head``): the
+    run's status and files stand, and neither a traceback nor an abort follows."""
+    try:
+        print(*args, **kwargs)
+        (kwargs.get("file") or sys.stdout).flush()
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)  # also for the flush at exit
+        os.dup2(devnull, (kwargs.get("file") or sys.stdout).fileno())
 
 
 def _no_petsc_signal_handler() -> None:

@@ -206,3 +206,33 @@ def test_jit_is_counted_as_jit_with_an_empty_cache(tmp_path, kind):
     assert list((tmp_path / "cache" / "fenics").glob("*.so"))  # it did compile there
     assert cold["jit"] > 5 * sum(spent.values())
     assert warm["jit"] < 0.2 * cold["jit"]
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["check", "demos/elastica.toml"],
+        ["run", "demos/elastica.toml", "--out", "{tmp}/run"],
+        ["batch", "demos/elastica.toml", "--out", "{tmp}/batch"],
+    ],
+)
+def test_output_into_a_closed_pipe(command: list[str], tmp_path) -> None:
+    """fenics-rods ... | head: the reader closes stdout early; the command still ends with
+    its own status, without a traceback or PETSc's crash report."""
+    import shlex
+    import subprocess
+    import sys as _sys
+
+    args = " ".join(shlex.quote(a.format(tmp=tmp_path)) for a in command)
+    proc = subprocess.run(
+        f"{shlex.quote(_sys.executable)} -m fenics_rods {args} | head -c 1 > /dev/null; "
+        "exit ${PIPESTATUS[0]}",
+        shell=True,
+        executable="/bin/bash",
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr and "PETSC ERROR" not in proc.stderr
