@@ -19,7 +19,8 @@ from fenics_rods.runner.imperfection import mode_orientation
 from fenics_rods.runner.modal import write_shapes
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
-from fenics_rods.solvers.continuation import Continuation, PathPoint, PathResult, PathSettings
+from fenics_rods.solvers.continuation import Continuation
+from fenics_rods.solvers.path import PathPoint, PathResult, PathSettings
 from fenics_rods.solvers.stability import StabilityCheck
 from fenics_rods.solvers.statics import StaticResult, StepRecord
 
@@ -138,7 +139,9 @@ def run_continuation(
     if stage is not None:
         extra = ["path.csv"]
         if comm.rank == 0:
-            io.write_history(stage.path("path.csv"), rows)
+            io.write_history(
+                stage.path("path.csv"), [{k: r[k] for k in PATH_COLUMNS} for r in rows]
+            )
         modes = [cp.mode for cp in result.critical if cp.mode is not None]
         if modes and scene.output.xdmf:
             shapes = []

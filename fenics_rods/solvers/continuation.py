@@ -31,7 +31,6 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 import ufl
@@ -40,6 +39,7 @@ from dolfinx import fem
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.solvers.arclength import ArclengthCorrector, Step
 from fenics_rods.solvers.critical import Bracket, CriticalPoint, locate
+from fenics_rods.solvers.path import PathPoint, PathResult, PathSettings
 from fenics_rods.solvers.stability import Stability, StabilityCheck
 from fenics_rods.solvers.statics import MAX_FRAME_TURN, StaticSolver
 
@@ -55,54 +55,6 @@ TARGET_ITERATIONS = 6
 #: eigenvalue near 1e-10 of the scale or below, so a bracket end taken for neutral costs the
 #: location at most ~1e-9 of the load factor
 NEUTRAL = 1e-10
-
-
-@dataclass(frozen=True)
-class PathSettings:
-    """The [analysis] keys of a continuation (fenics_rods.scene.schema.Continuation)."""
-
-    lambda_max: float
-    lambda_min: float
-    max_steps: int
-    ds: float
-    ds_min: float
-    ds_max: float
-    #: "primary", or "bifurcated": switch at the first bifurcation onto its branch
-    branch: str = "primary"
-    #: +1 or -1: which side of the bifurcated branch (the critical mode's sign convention)
-    direction: int = 1
-
-
-@dataclass
-class PathPoint:
-    """One state on the path."""
-
-    load_factor: float
-    arclength: float
-    iterations: int
-    state: np.ndarray
-    stability: Stability | None
-    observed: dict = field(default_factory=dict)
-    #: "start", "regular", "critical" (a located critical point), "switch" (the first state
-    #: on a bifurcated branch)
-    kind: str = "regular"
-
-
-@dataclass
-class PathResult:
-    """The outcome of a continuation."""
-
-    converged: bool
-    points: list[PathPoint]
-    critical: list[CriticalPoint]
-    newton_iterations: int
-    rejected_steps: int
-    solve_time: float
-    #: why the path ended: "lambda_max", "lambda_min", "max_steps", "ds_min", "stopped"
-    end: str
-    message: str = ""
-    #: branch switching: None (not asked for), True (switched), False (no bifurcation met)
-    switched: bool | None = None
 
 
 class Continuation:
@@ -241,6 +193,7 @@ class Continuation:
         pending_switch = False
         rate = float(getattr(model, "frame_turn_rate", 0.0))
         steps = 0
+        step: Step | None = None
         while steps < st.max_steps:
             base = points[-1]
             sigma = ds
@@ -252,13 +205,15 @@ class Continuation:
                 landing = st.lambda_max
             elif t_lam < 0 and lam_pred <= st.lambda_min:
                 landing = st.lambda_min
-            if landing is not None:  # Newton at the end's load factor
+            if step is not None and step.c is not None:  # the last step's covector
+                step.c.destroy()
+            if pending_switch:  # along the critical mode, at the critical load factor
+                step, sigma, landing = self._switch_step(base), min(ds, st.ds), None
+            elif landing is not None:  # Newton at the end's load factor
                 step = Step(base, t_u / t_lam, 1.0, None, 1.0)
                 sigma = landing - base.load_factor
             else:
                 step = Step(base, t_u, t_lam, self.corrector.covector(t_u), t_lam)
-            if pending_switch:  # along the critical mode, at the critical load factor
-                step, sigma, landing = self._switch_step(base), min(ds, st.ds), None
             ok, its, reason = self.corrector.correct(step, sigma)
             if not ok:
                 rejected += 1
@@ -340,7 +295,14 @@ class Continuation:
             ds = min(
                 st.ds_max, max(st.ds_min, ds * np.clip(TARGET_ITERATIONS / max(its, 1), 0.5, 2.0))
             )
+        if step is not None and step.c is not None:
+            step.c.destroy()
         converged = end in ("lambda_max", "lambda_min", "max_steps")
+        if end == "max_steps":  # every state converged, but the path is not at its end
+            message = message or (
+                f"the path ended after analysis.max_steps = {st.max_steps} steps at load "
+                f"factor {points[-1].load_factor:.6g}, before lambda_max = {st.lambda_max:g}"
+            )
         if switched is False and converged:
             message = (
                 message or "no bifurcation was met on the path: it stayed on the primary branch"
@@ -396,4 +358,4 @@ class Continuation:
         self.corrector.destroy()
 
 
-__all__ = ["Continuation", "PathPoint", "PathResult", "PathSettings", "TARGET_ITERATIONS"]
+__all__ = ["NEUTRAL", "TARGET_ITERATIONS", "Continuation"]
