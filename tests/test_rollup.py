@@ -102,3 +102,25 @@ def test_state_check_names_the_spurious_mode():
     model.u.x.scatter_forward()
     reason = model.state_check()
     assert reason is not None and "reduced axial rule" in reason
+
+
+def test_newton_iterations_do_not_grow_with_the_mesh():
+    """Issue 14's target: the two-circle roll-up (M L/EI = 4 pi, 20 load steps as a new user
+    would set it) takes at 1024 and 4096 elements at most 1.5 times the Newton iterations it
+    takes at 64, without a step cut, and closes (tip at the clamp).
+
+    Before the slopes' polar tangent (fenics_rods.solvers.polar) the first load step diverged
+    at the finer meshes: 142, 410, 383 iterations with 0, 3, 3 cuts (measured); with it 146,
+    121, 121 and none."""
+    its = {}
+    for elements in (64, 1024, 4096):
+        result = rolled(4 * math.pi, elements, 20)
+        summary = result.summary
+        its[elements] = summary["newton_iterations"]
+        gap = np.linalg.norm(tip(result))
+        print(f"{elements} elements: {its[elements]} Newton iterations, gap {gap:.2e}")
+        assert summary["converged"]
+        assert summary["rejected_steps"] == 0
+        assert gap <= 2e-6
+    assert its[1024] <= 1.5 * its[64]
+    assert its[4096] <= 1.5 * its[64]

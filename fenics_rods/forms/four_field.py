@@ -62,8 +62,9 @@ def internal_forms(
     domain: ufl.AbstractDomain,
     quadrature: Quadrature,
     increment: Callable[[Expr], Expr],
-) -> tuple[ufl.Form, ufl.Form]:
-    """The first and second variations of :func:`stored_energy`, by pointwise derivatives.
+) -> tuple[ufl.Form, ufl.Form, ufl.Form]:
+    """The first and second variations of :func:`stored_energy`, by pointwise derivatives:
+    (the residual of the bending and torsion energies, that of the axial energy, the Jacobian).
 
     The bending density is a function of (r', r'') at the point, the axial one of r', the
     torsion density (quadratic) of psi'; ``vary`` and ``increment`` take a UFL expression of
@@ -95,13 +96,13 @@ def internal_forms(
     axial_residual = ufl.dot(g_a, a_v) * jac
     axial_jacobian = ufl.dot(a_v, h_a * a_du) * jac
     if quadrature.axial == "full":
-        return residual + axial_residual * dx, jacobian + axial_jacobian * dx
+        return residual, axial_residual * dx, jacobian + axial_jacobian * dx
     dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
     h = line.cell_length
     beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
-    residual += beta * axial_residual * dx + (1 - beta) * axial_residual * dx2
+    axial = beta * axial_residual * dx + (1 - beta) * axial_residual * dx2
     jacobian += beta * axial_jacobian * dx + (1 - beta) * axial_jacobian * dx2
-    return residual, jacobian
+    return residual, axial, jacobian
 
 
 def discrete_gradient(

@@ -92,6 +92,9 @@ class RodModel(InertiaForms):
         self.quadrature = quadrature
         self.jit_options: dict = {}
         self.solver_defaults: dict = {}
+        #: residual terms (positions in residual_forms) whose gradient the static Newton's
+        #: polar tangent leaves aside (fenics_rods.solvers.polar)
+        self.polar_aside: tuple[int, ...] = ()
 
         # r = o + Q rho; T = the completed frame except at clamps (see fenics_rods.elements).
         # A sliding clamp fixes the position components normal to its axis: Q's first column
@@ -142,12 +145,18 @@ class RodModel(InertiaForms):
         """The section axis of the stress-free shape at arc length s (models with frames)."""
         raise TypeError(f"the {self.principle} model has no section frame")
 
-    def finish(self, internal_residual: ufl.Form, internal_jacobian: ufl.Form) -> None:
-        """The residual and Jacobian sums: the internal forms, then the loads' virtual work
-        (:meth:`external_work`, a principle adds its rotational loads) and its linearisation."""
+    def finish(
+        self, internal_residual: ufl.Form | list[ufl.Form], internal_jacobian: ufl.Form
+    ) -> None:
+        """The residual and Jacobian sums: the internal forms (one, or a list of parts),
+        then the loads' virtual work (:meth:`external_work`, a principle adds its rotational
+        loads) and its linearisation."""
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         self.external_work = self.external_work_form(v)
-        self.residual_forms = [internal_residual, -self.external_work]
+        internal = internal_residual if isinstance(internal_residual, list) else [internal_residual]
+        #: the internal residual (the stored energy's first variation) as one form
+        self.internal_residual = sum(internal[1:], internal[0])
+        self.residual_forms = [*internal, -self.external_work]
         self.jacobian_forms = [
             internal_jacobian,
             -ufl.derivative(self.external_work, self.u, du),
@@ -318,6 +327,18 @@ class RodModel(InertiaForms):
             "stretch": float(np.linalg.norm(slope)),
             "twist": psi,
         }
+
+    def polar_blocks(self) -> np.ndarray | None:
+        """Where the owned vertices' slopes r' = T q sit in u (local indices, shape (n, dim)),
+        for those no support prescribes: the unknowns the static solver's Newton takes in
+        polar coordinates (fenics_rods.solvers.polar; T is orthogonal, so |q| = |r'|)."""
+        bs, lay = self.layout.block_size, self.layout
+        owned = self.space.dofmap.index_map.size_local
+        prescribed = np.zeros(self.u.x.array.size, dtype=bool)
+        for bc in self.bcs:
+            prescribed[bc.dof_indices()[0]] = True
+        blocks = np.arange(owned)[:, None] * bs + np.arange(lay.q.start, lay.q.stop)[None, :]
+        return blocks[~prescribed[blocks].any(axis=1)]
 
     def nodal_slopes(self) -> np.ndarray:
         """r' = T q at every local vertex (owned and ghost), shape (n, 3)."""

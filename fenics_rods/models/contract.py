@@ -47,6 +47,11 @@ class StaticModel(Protocol):
 #       state check may compare the next state with it).
 #   correct_step(x: PETSc.Vec, y: PETSc.Vec) -> bool -- may change the Newton step y so that
 #       x - y is an equivalent state (a gauge), called before each update.
+#   polar_blocks() -> np.ndarray | None -- local indices (n, k) of owned vector unknowns of a
+#       length and a direction (nodal slopes) that no support prescribes: Newton's Jacobian
+#       takes them in polar coordinates (fenics_rods.solvers.polar).
+#   polar_aside: tuple[int, ...] -- positions in residual_forms of terms whose gradient that
+#       polar tangent leaves aside (the axial energy's).
 #   lift_supports: bool -- start a step without a predictor from the last state with the moved
 #       supports lifted (Newton's first step is then the tangent predictor) rather than applied.
 #   loaded: bool -- whether the load factor acts (loads or moving supports); if not, a state

@@ -61,7 +61,7 @@ class FourFieldModel(RodModel):
         self.energy_parts = four_field.energy_parts(self.line, self.section, domain, quadrature)
         self.energy = four_field.stored_energy(self.line, self.section, domain, quadrature)
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
-        internal, tangent = four_field.internal_forms(
+        bending, axial, tangent = four_field.internal_forms(
             self.line,
             lambda e: ufl.derivative(e, self.u, v),
             self.section,
@@ -69,7 +69,10 @@ class FourFieldModel(RodModel):
             quadrature,
             lambda e: ufl.derivative(e, self.u, du),
         )
-        self.finish(internal, tangent)
+        self.finish([bending, axial], tangent)
+        # the static Newton's polar tangent takes the gradient of the energies and loads that
+        # turn the slopes, not of the axial energy (fenics_rods.solvers.polar)
+        self.polar_aside = (1,)
 
     def external_work_form(
         self, v: ufl.Argument, step: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr] | None = None

@@ -3,7 +3,8 @@ matrix, the metric of centreline displacements, the motion measures that name a 
 damping, the generalised-alpha residual and Jacobian, and the work of the dead forces.
 
 A mixin of :class:`fenics_rods.models.base.RodModel`: it uses the model's ``u``, ``space``,
-``line``, ``kinetic_energy``, ``residual_forms``, ``jacobian_forms`` and ``load_specs``.
+``line``, ``kinetic_energy``, ``internal_residual``, ``residual_forms``, ``jacobian_forms`` and
+``load_specs``.
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ class InertiaForms:
         if a_m is not None:
             form = a_m * self.inertia_form(sum(c * f for c, f in rate), v, inertia)
         if b_k is not None:  # K(u)[w]: the internal residual (in v) linearised along w
-            internal = self.residual_forms[0]
+            internal = self.internal_residual
             form = form + b_k * sum(c * ufl.derivative(internal, self.u, f) for c, f in rate)
         return form
 

@@ -227,6 +227,13 @@ class MixedModel(MixedLoads):
         d, e1 = nodal["d"], nodal["e1"]
         return np.stack([e1, np.cross(d, e1), d], axis=2)
 
+    def polar_blocks(self) -> None:
+        """None: the slopes' polar tangent is left out. Here the frame turns with both the
+        slope and the carrier a, so the slope's polar coordinates alone are not the frame's:
+        measured, they took the mixed roll-up from 83 to 128 Newton iterations at 64 elements
+        (a frame-wide version would rotate (q, a) together; not done)."""
+        return None
+
     def correct_step(self, x, y) -> bool:
         """Make the Newton update x - y land on the gauge: each nodal carrier a is replaced by
         the axis it stands for, E = (a - (a.d) d)/|...| (module forms.mixed).

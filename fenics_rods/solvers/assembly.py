@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx.fem.petsc import (
@@ -40,15 +41,19 @@ class FormSum:
     """
 
     def __init__(self, forms: Sequence[ufl.Form], jit_options: dict | None = None) -> None:
-        terms = [f for f in forms if not f.empty()]
-        if not terms:
+        kept = [(i, f) for i, f in enumerate(forms) if not f.empty()]
+        if not kept:
             raise ValueError("a sum of forms needs a non-empty term")
-        self.forms = [fem.form(f, jit_options=jit_options) for f in terms]
+        #: the position of each compiled term in ``forms``
+        self.indices = [i for i, _ in kept]
+        self.forms = [fem.form(f, jit_options=jit_options) for _, f in kept]
 
-    def vector(self, b: PETSc.Vec) -> None:
-        """Add the sum's vector into b (owned and ghost entries; scatter afterwards)."""
-        for form in self.forms:
-            assemble_vector(b, form)
+    def vector(self, b: PETSc.Vec, terms: Sequence[int] | None = None) -> None:
+        """Add the sum's vector into b (owned and ghost entries; scatter afterwards); only
+        the ``terms`` given (positions in the forms the sum was made of), if given."""
+        for i, form in zip(self.indices, self.forms, strict=True):
+            if terms is None or i in terms:
+                assemble_vector(b, form)
 
     def matrix(self, A: PETSc.Mat, bcs: Sequence[fem.DirichletBC] = (), diag: float = 1.0) -> None:
         """Add the sum's matrix into A (the caller zeroes and assembles A).
@@ -107,7 +112,14 @@ class SummedProblem:
         self.F, self.J, self.u, self.bcs = residual, jacobian, u, list(bcs)
         #: called with (J, x) after each Jacobian assembly (a stopping test's measurements)
         self.on_jacobian: Callable[[PETSc.Mat, PETSc.Vec], None] | None = None
+        #: called with (J, x, G(x)) (owned entries) on the assembled Jacobian, to change it by
+        #: O(||F||) (fenics_rods.solvers.polar); it assembles J again. G is F without the
+        #: residual terms in ``aside`` (their positions in the residual's forms)
+        self.tangent_correction: Callable[[PETSc.Mat, np.ndarray, np.ndarray], None] | None = None
+        self.aside: tuple[int, ...] = ()
+        self._evaluated: tuple[np.ndarray, np.ndarray] | None = None  # the last (x, G(x))
         self.A = jacobian.create_matrix()
+        self._f_work: PETSc.Vec | None = None
         self.b = create_vector(u.function_space)
         self.x = create_vector(u.function_space)
         self.solver = PETSc.SNES().create(self.A.comm)
@@ -128,9 +140,24 @@ class SummedProblem:
         assign(x, self.u)
         with b.localForm() as local:
             local.set(0.0)
-        self.F.vector(b)
+        aside = self.aside if self.tangent_correction is not None else ()
+        if aside:  # assembled apart and added: G = F - (those terms) at no extra assembly
+            part = self._work_vector()
+            with part.localForm() as local:
+                local.set(0.0)
+            self.F.vector(part, aside)
+            part.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            rest = [i for i in self.F.indices if i not in aside]
+            self.F.vector(b, rest)
+        else:
+            self.F.vector(b)
         self.J.lift(b, self.bcs, x, -1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if self.tangent_correction is not None:
+            kept = b.array_r.copy()  # G: the prescribed rows are not read
+            self._evaluated = (x.array_r.copy(), kept)
+        if aside:
+            b.axpy(1.0, part)
         set_bc(b, self.bcs, x0=x, alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
@@ -140,8 +167,30 @@ class SummedProblem:
         J.zeroEntries()
         self.J.matrix(J, self.bcs, diag=1.0)
         J.assemble()
+        if self.tangent_correction is not None:
+            self.tangent_correction(J, x.array_r, self._residual_at(snes, x))
         if self.on_jacobian is not None:
             self.on_jacobian(J, x)
+
+    def _residual_at(self, snes: PETSc.SNES, x: PETSc.Vec) -> np.ndarray:
+        """G(x), owned entries: SNES evaluates F at each iterate before its Jacobian, so the
+        last residual computed is usually at x (compared by value: SNES moves iterates between
+        vectors); else it is computed (collective: every rank agrees on which)."""
+        evaluated = self._evaluated
+        same = evaluated is not None and np.array_equal(evaluated[0], x.array_r)
+        if self.A.comm.tompi4py().allreduce(int(not same)) == 0:
+            return evaluated[1]
+        work = self.b.duplicate()
+        try:
+            self._residual(snes, x, work)
+        finally:
+            work.destroy()
+        return self._evaluated[1]
+
+    def _work_vector(self) -> PETSc.Vec:
+        if self._f_work is None:
+            self._f_work = self.b.duplicate()
+        return self._f_work
 
     def solve(self) -> None:
         """Newton from the current u; u holds the last iterate afterwards."""
@@ -152,8 +201,9 @@ class SummedProblem:
 
     def destroy(self) -> None:
         """Release the PETSc objects (collective)."""
-        for obj in (self.solver, self.A, self.b, self.x):
-            obj.destroy()
+        for obj in (self.solver, self.A, self.b, self.x, self._f_work):
+            if obj is not None:
+                obj.destroy()
 
 
 __all__ = ["FormSum", "SummedProblem"]

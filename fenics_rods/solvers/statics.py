@@ -22,6 +22,7 @@ from petsc4py import PETSc
 from fenics_rods.models.contract import StaticModel
 from fenics_rods.solvers.assembly import FormSum, SummedProblem
 from fenics_rods.solvers.convergence import ReferenceResidualTest, RoundOffFloor
+from fenics_rods.solvers.polar import PolarTangent
 from fenics_rods.solvers.records import StaticResult, StepRecord
 
 log = logging.getLogger(__name__)
@@ -119,6 +120,10 @@ class StaticSolver:
             check()
         self.jit_time = time.perf_counter() - t0
         self.snes = self.problem.solver
+        blocks = getattr(model, "polar_blocks", lambda: None)()
+        if blocks is not None:  # slopes in polar coordinates (fenics_rods.solvers.polar)
+            self.problem.tangent_correction = PolarTangent(blocks)
+            self.problem.aside = tuple(getattr(model, "polar_aside", ()))
         correct = getattr(model, "correct_step", None)
         if correct is not None:  # e.g. the mixed model's gauge (an equivalent iterate)
             self.snes.setLineSearchPreCheck(lambda x, y: correct(x, y))
