@@ -1,13 +1,13 @@
-"""Checkpoints of a dynamic run: its full state every k steps in DIR/checkpoint/, written so
-that a run killed at any moment leaves the last complete one, and read back by a restart on
-the same number of ranks (no DOLFINx: arrays and JSON).
+"""Checkpoints of a dynamic or continuation run: its full state every k (time or path) steps
+in DIR/checkpoint/, written so that a run killed at any moment leaves the last complete one,
+and read back by a restart on the same number of ranks (no DOLFINx: arrays and JSON).
 
 Each rank writes its local arrays (owned and ghost entries, in its own ordering: the same
 scene on the same rank count partitions the mesh the same way) to ``state-<step>.r<rank>.npz``
 through a temporary file and an atomic rename; rank 0 then renames ``checkpoint.json`` (step,
-time, rank count, the scene's fingerprint, history so far) over the previous one, and only
-then are older state files removed. A crash before the rename leaves the previous checkpoint
-whole.
+time or load factor, rank count, the scene's fingerprint, history so far) over the previous
+one, and only then are older state files removed. A crash before the rename leaves the
+previous checkpoint whole.
 """
 
 from __future__ import annotations
@@ -38,10 +38,17 @@ class Checkpoint:
     meta: dict
 
 
+#: the [analysis] keys a restart may change: how far the run goes (a dynamic run's end time,
+#: a continuation's step count); every step before is the same
+EXTENDABLE = ("t_end", "max_steps")
+
+
 def scene_hash(described: dict) -> str:
-    """A hash of a scene's description without what a restart may change (t_end, output)."""
+    """A hash of a scene's description without what a restart may change (EXTENDABLE, the
+    output)."""
     kept = {k: v for k, v in described.items() if k not in ("output", "source")}
-    kept["analysis"] = {k: v for k, v in kept.get("analysis", {}).items() if k != "t_end"}
+    analysis = kept.get("analysis", {})
+    kept["analysis"] = {k: v for k, v in analysis.items() if k not in EXTENDABLE}
     return hashlib.sha256(json.dumps(kept, sort_keys=True).encode()).hexdigest()
 
 
@@ -99,8 +106,8 @@ def read(directory: Path, comm: MPI.Comm, scene_fingerprint: str) -> Checkpoint:
     if meta["fingerprint"] != scene_fingerprint:
         raise SceneError(
             "--restart",
-            "the checkpoint is of another scene: only analysis.t_end and [output] may change "
-            "for a restart",
+            "the checkpoint is of another scene: only analysis.t_end, analysis.max_steps and "
+            "[output] may change for a restart",
         )
     state = folder / f"state-{meta['step']:09d}.r{comm.rank}.npz"
     try:
@@ -115,4 +122,4 @@ def read(directory: Path, comm: MPI.Comm, scene_fingerprint: str) -> Checkpoint:
     return Checkpoint(meta["step"], meta["t"], arrays, meta["history"], meta)
 
 
-__all__ = ["FOLDER", "Checkpoint", "read", "scene_hash", "write"]
+__all__ = ["EXTENDABLE", "FOLDER", "Checkpoint", "read", "scene_hash", "write"]

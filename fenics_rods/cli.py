@@ -31,9 +31,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--restart",
         metavar="DIR",
-        help="continue a dynamic run from the last checkpoint in DIR (output.checkpoint_every; "
-        "the same scene up to analysis.t_end, on as many ranks); results go to DIR unless "
-        "--out is given",
+        help="continue a dynamic or continuation run from the last checkpoint in DIR "
+        "(output.checkpoint_every; the same scene up to analysis.t_end or analysis.max_steps, "
+        "on as many ranks); results go to DIR unless --out is given",
     )
     check = sub.add_parser("check", help="validate a scene and print the model it would solve")
     check.add_argument("scene", help="scene file (TOML)")
@@ -227,8 +227,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             say(json.dumps({"scene": scene.describe(), "model": describe_scene(scene)}, indent=2))
             return EXIT_OK
         restart = getattr(args, "restart", None)
-        if restart is not None and scene.analysis.type != "dynamic":
-            raise SceneError("--restart", 'continues a run of analysis.type = "dynamic"')
+        if restart is not None and scene.analysis.type not in ("dynamic", "continuation"):
+            raise SceneError(
+                "--restart", 'continues a run of analysis.type = "dynamic" or "continuation"'
+            )
         out = args.out if args.out is not None or restart is None else restart
         out = _out_dir(scene, out)
     except SceneError as err:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -113,6 +114,52 @@ def vertex_fields(result: RunResult) -> dict[str, np.ndarray]:
     return {k: v[order] for k, v in out.items()}
 
 
+def to_toml(data: dict) -> str:
+    """The TOML of a scene dictionary (tables, arrays of tables, numbers, strings, lists)."""
+
+    def value(v) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list | tuple):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(float(v)) if isinstance(v, float) else str(v)
+
+    def table(name: str, entries: dict) -> list[str]:
+        lines = [f"[{name}]"] + [
+            f"{k} = {value(v)}" for k, v in entries.items() if not isinstance(v, dict)
+        ]
+        for k, v in entries.items():
+            if isinstance(v, dict):
+                lines += table(f"{name}.{k}", v)
+        return lines
+
+    lines: list[str] = []
+    for key, entry in data.items():
+        if isinstance(entry, dict):
+            lines += table(key, entry)
+        else:
+            for item in entry:
+                lines += [f"[[{key}]]"] + [f"{k} = {value(v)}" for k, v in item.items()]
+    return "\n".join(lines) + "\n"
+
+
+def stop_at_step(monkeypatch, step: int, signum: int = int(signal.SIGTERM)) -> None:
+    """Make the runners' collective stop query (fenics_rods.stop.requested, asked once per
+    time, load or path step) report ``signum`` at the ``step``-th call: an interrupt at a
+    known step, in-process (monkeypatch.undo() ends it)."""
+    from fenics_rods import stop
+
+    calls = []
+
+    def requested(comm) -> int:
+        calls.append(1)
+        return signum if len(calls) == step else 0
+
+    monkeypatch.setattr(stop, "requested", requested)
+
+
 def observed_order(n: list[int], err: list[float]) -> float:
     """Least-squares slope of log(err) against log(1/n)."""
     return -float(np.polyfit(np.log(n), np.log(err), 1)[0])
@@ -126,6 +173,8 @@ __all__ = [
     "math",
     "observed_order",
     "solve",
+    "stop_at_step",
     "tip",
+    "to_toml",
     "vertex_fields",
 ]

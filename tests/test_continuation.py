@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from scenes import cantilever, cli, solve, strip_stiffness
+from scenes import cantilever, cli, solve, strip_stiffness, to_toml
 
 from fenics_rods.errors import SceneError
 from fenics_rods.references.closed_forms import column_postbuckling
@@ -199,37 +199,6 @@ def test_load_control_past_the_limit_point_points_to_continuation(tmp_path) -> N
     proc = cli("run", str(toml), "--out", str(tmp_path / "out"))
     assert proc.returncode == 1, proc.stderr
     assert 'analysis.type = "continuation"' in proc.stderr + proc.stdout
-
-
-def to_toml(data: dict) -> str:
-    """The TOML of a scene dictionary (tables, arrays of tables, numbers, strings, lists)."""
-
-    def value(v) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return json.dumps(v)
-        if isinstance(v, list | tuple):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(float(v)) if isinstance(v, float) else str(v)
-
-    def table(name: str, entries: dict) -> list[str]:
-        lines = [f"[{name}]"] + [
-            f"{k} = {value(v)}" for k, v in entries.items() if not isinstance(v, dict)
-        ]
-        for k, v in entries.items():
-            if isinstance(v, dict):
-                lines += table(f"{name}.{k}", v)
-        return lines
-
-    lines: list[str] = []
-    for key, entry in data.items():
-        if isinstance(entry, dict):
-            lines += table(key, entry)
-        else:
-            for item in entry:
-                lines += [f"[[{key}]]"] + [f"{k} = {value(v)}" for k, v in item.items()]
-    return "\n".join(lines) + "\n"
 
 
 def test_greenhill_rod_leaves_the_straight_branch_with_less_energy() -> None:

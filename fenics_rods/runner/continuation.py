@@ -1,6 +1,7 @@
 """Continuation runs: the equilibrium path through limit points and onto bifurcated branches
 (fenics_rods.solvers.continuation), path.csv, the XDMF series over the path, path.png,
-critical_modes.xdmf and summary.json."""
+critical_modes.xdmf and summary.json; checkpoints every output.checkpoint_every path steps and
+the restart from them."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 from dolfinx import fem
 from mpi4py import MPI
 
-from fenics_rods import io, stop
+from fenics_rods import checkpoint, io, stop
 from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
 from fenics_rods.runner.build import split_options, static_solver
@@ -20,7 +21,7 @@ from fenics_rods.runner.modal import write_shapes
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.continuation import Continuation
-from fenics_rods.solvers.path import PathPoint, PathResult, PathSettings
+from fenics_rods.solvers.path import PathPoint, PathProgress, PathResult, PathSettings
 from fenics_rods.solvers.records import StaticResult, StepRecord
 from fenics_rods.solvers.stability import StabilityCheck
 
@@ -50,8 +51,16 @@ def run_continuation(
     comm: MPI.Comm,
     t_start: float,
     clock: JitClock,
+    restart: Path | None = None,
 ) -> RunResult:
-    """Follow a scene's equilibrium path in its load factor (analysis.type = "continuation")."""
+    """Follow a scene's equilibrium path in its load factor (analysis.type = "continuation"),
+    from its start or from the last checkpoint in ``restart`` (a run's output folder); with
+    output.checkpoint_every the path's progress is written into out_dir/checkpoint/."""
+    scene_id = checkpoint.scene_hash(scene.describe())
+    resumed = checkpoint.read(restart, comm, scene_id) if restart is not None else None
+    progress = None
+    if resumed is not None:  # the points' records are the checkpoint's history
+        progress = PathProgress.load(resumed.arrays, resumed.history, resumed.meta["path"])
     static_options, _ = split_options(scene.petsc_options)
     solver = static_solver(scene, model, static_options)
     check = None
@@ -83,24 +92,40 @@ def run_continuation(
     writer = None
     if stage is not None and scene.output.xdmf:
         writer = io.SeriesWriter(model, model.rod.mesh, stage.path("rod.xdmf"))
+        if progress is not None:  # a restarted run's series starts at its restart
+            last = progress.points[-1]
+            model.u.x.array[:] = last.state
+            model.u.x.scatter_forward()
+            model.set_load_factor(last.load_factor)
+            writer.write(last.arclength)
 
     def observe() -> dict:
         stored = comm.allreduce(fem.assemble_scalar(energy), op=MPI.SUM)
         return {"tip": model.end_state("end"), "energy": float(stored)}
 
     stopped: dict = {}
+    every = scene.output.checkpoint_every
 
-    def on_point(point: PathPoint) -> bool:
+    def on_point(point: PathPoint) -> None:
         if writer is not None:  # the series over the path: its arclength is the "time"
             writer.write(point.arclength)
+
+    def on_step(steps: int) -> bool:
+        """Between path steps, on every rank at once: a stop asked for, a checkpoint."""
         signum = stop.requested(comm)
+        if every is not None and out_dir is not None and (steps % every == 0 or signum):
+            arrays, points, rest = path.snapshot().save()
+            last = points[-1]["load_factor"]
+            meta = {"fingerprint": scene_id, "path": rest}
+            checkpoint.write(Path(out_dir), comm, steps, last, arrays, points, meta)
         if signum:
-            stopped.update({"signal": stop.name(signum), "load_factor": point.load_factor})
+            lam = float(model.load_factor.value)
+            stopped.update({"signal": stop.name(signum), "load_factor": lam, "steps": steps})
         return bool(signum)
 
     solve_clock = Stopwatch(clock)
     try:
-        result = path.run(observe, on_point)
+        result = path.run(observe, on_point, on_step, progress)
     except BaseException:
         if writer is not None:
             writer.close()
@@ -135,6 +160,9 @@ def run_continuation(
     if stopped:
         summary["reason"] = "interrupted"
         summary["stopped"] = stopped
+    if resumed is not None:
+        summary["restarted"] = {"from": str(restart), "step": resumed.step}
+        summary["restarted"]["load_factor"] = resumed.t
     files: dict[str, Path] = {}
     if stage is not None:
         extra = ["path.csv"]

@@ -34,8 +34,9 @@ def run(
     a run that fails on the way leaves ``out_dir`` untouched. ``summary.json["wall_time_s"]``
     splits the wall time: ``jit`` is every form compilation (or cache load) wherever it
     happens (:class:`fenics_rods.jitclock.JitClock`); ``solve``, ``modes`` and ``stability``
-    exclude it. ``restart``: a dynamic run continues from the last checkpoint in that
-    folder (output.checkpoint_every; the same scene up to t_end, the same rank count).
+    exclude it. ``restart``: a dynamic or continuation run continues from the last
+    checkpoint in that folder (output.checkpoint_every; the same scene up to analysis.t_end
+    or analysis.max_steps, the same rank count).
     """
     with JitClock() as clock:
         t_start = time.perf_counter()
@@ -44,6 +45,7 @@ def run(
         else:
             model = build_model(scene, comm, orientation)
         build_time = time.perf_counter() - t_start
+        resume = None if restart is None else Path(restart)
         if scene.analysis.type == "dynamic":
             result = run_dynamic(
                 scene,
@@ -53,10 +55,10 @@ def run(
                 t_start,
                 clock,
                 progress,
-                None if restart is None else Path(restart),
+                resume,
             )
         elif scene.analysis.type == "continuation":
-            result = run_continuation(scene, model, out_dir, comm, t_start, clock)
+            result = run_continuation(scene, model, out_dir, comm, t_start, clock, resume)
         elif scene.analysis.type == "buckling":
             result = run_buckling(scene, model, out_dir, comm, t_start, clock)
         else:

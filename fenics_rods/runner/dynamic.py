@@ -25,7 +25,8 @@ from fenics_rods.runner.momenta import Momenta, drifts
 from fenics_rods.runner.picture import animate, plot_history_file
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
-from fenics_rods.solvers.dynamics import AlphaIntegrator, EnergyIntegrator
+from fenics_rods.solvers.alpha import AlphaIntegrator
+from fenics_rods.solvers.dynamics import EnergyIntegrator
 from fenics_rods.solvers.modal import solve_modes
 from fenics_rods.solvers.records import StaticResult
 

@@ -157,10 +157,11 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         raise SceneError("output.animation", 'is the motion of analysis.type = "dynamic"')
     if "path_plot" in data.get("output", {}) and analysis.type != "continuation":
         raise SceneError("output.path_plot", 'is used only with analysis.type = "continuation"')
-    if output.checkpoint_every is not None and analysis.type != "dynamic":
+    if output.checkpoint_every is not None and analysis.type not in ("dynamic", "continuation"):
         raise SceneError(
             "output.checkpoint_every",
-            'is used only with analysis.type = "dynamic" (the state of a time step)',
+            'is used only with analysis.type = "dynamic" or "continuation" (the state of a '
+            "time step or of a path step)",
         )
     if output.resultants and analysis.type == "dynamic":
         raise SceneError(
@@ -245,12 +246,6 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
                 f"the scene is solved in the plane normal to {show(n)}: a rotation must be "
                 "about that normal (or set effects.planar = false)",
             )
-    if output.checkpoint_every is not None and analysis.integrator != "energy":
-        raise SceneError(
-            "output.checkpoint_every",
-            'restarts are exact for integrator = "energy" only so far (generalised-alpha '
-            "keeps an acceleration history inside PETSc's TS that a restart would change)",
-        )
     if reference is not None:
         check_reference(reference, scene)
     return scene

@@ -366,8 +366,9 @@ class Output:
         png: whether to write pictures.
         resultants: whether to recover the contact force n, the moment m (and the section
             frame and the multipliers mu, eta) for output (static scenes).
-        checkpoint_every: a dynamic run writes its full state every this many steps into
-            DIR/checkpoint/ (``fenics-rods run --restart DIR`` continues from it), or None.
+        checkpoint_every: a dynamic or continuation run writes its full state every this
+            many (time or path) steps into DIR/checkpoint/ (``fenics-rods run --restart DIR``
+            continues from it), or None.
         path_plot: a continuation's path.png plots the load factor against this tip
             quantity (:data:`PATH_PLOTS`; "auto": the tip coordinate that moves most).
     """

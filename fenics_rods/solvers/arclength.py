@@ -128,6 +128,17 @@ class ArclengthCorrector:
             q.scale(1.0 / (norm2 * self.scale))  # q.n = 1
             self._null.append((n, q, self.M.createVecRight()))
 
+    def null_modes(self) -> list[np.ndarray]:
+        """The neutral directions held (owned entries, copies): what :meth:`set_null` took."""
+        return [n.array.copy() for n, _, _ in self._null]
+
+    def hold_null(self, modes: list[np.ndarray]) -> None:
+        """:meth:`set_null` of owned arrays (those of :meth:`null_modes`: a resumed path)."""
+        vecs = [self.owned(mode) for mode in modes]
+        self.set_null(vecs)
+        for vec in vecs:
+            vec.destroy()
+
     def _bordered(self, x: PETSc.Vec, y: PETSc.Vec) -> float | None:
         """The bordered Newton step in place of y (SNES's K^{-1} R); returns dlambda, or None
         where the bordering is singular.

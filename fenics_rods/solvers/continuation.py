@@ -39,7 +39,7 @@ from dolfinx import fem
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.solvers.arclength import ArclengthCorrector, Step
 from fenics_rods.solvers.critical import Bracket, CriticalPoint, locate
-from fenics_rods.solvers.path import PathPoint, PathResult, PathSettings
+from fenics_rods.solvers.path import PathPoint, PathProgress, PathResult, PathSettings
 from fenics_rods.solvers.stability import Stability, StabilityCheck
 from fenics_rods.solvers.statics import MAX_FRAME_TURN, StaticSolver
 
@@ -84,6 +84,8 @@ class Continuation:
         self.orient = orient
         self.corrector = ArclengthCorrector(static, metric, length)
         self._switch_mode: np.ndarray | None = None
+        #: the path so far (:meth:`snapshot`)
+        self.progress: PathProgress | None = None
 
     # -- the path -----------------------------------------------------------------------
     def _stability(self) -> Stability | None:
@@ -151,12 +153,156 @@ class Continuation:
     def run(
         self,
         observe: Callable[[], dict] | None = None,
-        on_point: Callable[[PathPoint], bool | None] | None = None,
+        on_point: Callable[[PathPoint], None] | None = None,
+        on_step: Callable[[int], bool] | None = None,
+        resume: PathProgress | None = None,
     ) -> PathResult:
-        """Follow the path from the model's current state (an equilibrium at its load factor).
-        ``on_point`` sees every accepted state; True from it ends the path ("stopped")."""
+        """Follow the path from the model's current state (an equilibrium at its load factor),
+        or from ``resume`` (a :meth:`snapshot` of an earlier run: the steps that follow are
+        the uninterrupted run's). ``on_point`` sees every accepted state; ``on_step(steps)``
+        is called after each accepted step, where :meth:`snapshot` is whole, and True from it
+        ends the path there ("stopped")."""
         st, model = self.settings, self.model
         t0 = time.perf_counter()
+        accept = getattr(model, "accept_state", None)
+        p = self._start(observe, on_point) if resume is None else self._resume(resume)
+        self.progress = p
+        end = p.end or "max_steps"
+        pending_switch = False
+        rate = float(getattr(model, "frame_turn_rate", 0.0))
+        step: Step | None = None
+        while p.end is None and p.steps < st.max_steps:
+            base = p.points[-1]
+            sigma = p.ds
+            if rate > 0 and abs(p.t_lam) > 0:  # a prescribed frame turns <= MAX_FRAME_TURN
+                sigma = min(sigma, MAX_FRAME_TURN / (rate * abs(p.t_lam)))
+            lam_pred = base.load_factor + sigma * p.t_lam
+            landing = None
+            if p.t_lam > 0 and lam_pred >= st.lambda_max:
+                landing = st.lambda_max
+            elif p.t_lam < 0 and lam_pred <= st.lambda_min:
+                landing = st.lambda_min
+            if step is not None and step.c is not None:  # the last step's covector
+                step.c.destroy()
+            if pending_switch:  # along the critical mode, at the critical load factor
+                step, sigma, landing = self._switch_step(base), min(p.ds, st.ds), None
+            elif landing is not None:  # Newton at the end's load factor
+                step = Step(base, p.t_u / p.t_lam, 1.0, None, 1.0)
+                sigma = landing - base.load_factor
+            else:
+                step = Step(base, p.t_u, p.t_lam, self.corrector.covector(p.t_u), p.t_lam)
+            ok, its, reason = self.corrector.correct(step, sigma)
+            if not ok:
+                p.rejected += 1
+                p.ds *= 0.5
+                log.info("continuation: step of %.3g did not converge (%s): halving", sigma, reason)
+                if p.ds < st.ds_min:
+                    end = "ds_min"
+                    p.message = (
+                        f"the corrector did not converge ({reason}) with ds below ds_min = "
+                        f"{st.ds_min:.3g} at load factor {base.load_factor:.6g}: use a smaller "
+                        "analysis.ds_min or more rod.elements"
+                    )
+                    log.warning(p.message)
+                    break
+                continue
+            p.steps += 1
+            kind = "switch" if pending_switch else "regular"
+            point = self._point(base, sigma, its, kind, observe)
+            self._hold_phase()
+            new_critical = None
+            counts = (base.stability, point.stability)
+            if (
+                not pending_switch
+                and None not in counts
+                and counts[0].negative_eigenvalues != counts[1].negative_eigenvalues
+                and counts[0].lowest_eigenvalues
+                and counts[1].lowest_eigenvalues
+            ):
+                new_critical = self._locate(step, sigma, point, observe)
+                if new_critical is not None:
+                    p.critical.append(new_critical)
+            pending_switch = False
+            if (
+                new_critical is not None
+                and p.switched is False
+                and new_critical.kind == "bifurcation"
+            ):
+                # the path goes on from the critical point along its mode
+                cp = self._critical_point(base, new_critical, step, observe)
+                p.points.append(cp)
+                if on_point is not None:
+                    on_point(cp)
+                if self._mode_direction(new_critical) is not None:
+                    p.switched, pending_switch = True, True
+                    self._switch_mode = self._mode_direction(new_critical)
+                    continue
+                p.message = "the critical mode does not move the centreline: no switching"
+            elif new_critical is not None:
+                cp = self._critical_point(base, new_critical, step, observe)
+                p.points.append(cp)
+                if on_point is not None:
+                    on_point(cp)
+            self._place(point)
+            if accept is not None:
+                accept()
+            last = p.points[-1]
+            # the tangent predictor (its sign along the secant, the direction of travel):
+            # it anticipates the path's turn where the secant cuts the corner
+            secant = self.corrector.unit(
+                point.state - last.state, point.load_factor - last.load_factor
+            )
+            # (a neutral direction's phase held: measured, the buckled Greenhill rod's
+            # tangent ran along the symmetry's orbit otherwise, and the path turned back)
+            tangent = self.corrector.tangent(point, along=secant)
+            p.t_u, p.t_lam = secant if tangent is None else tangent
+            p.points.append(point)
+            log.info(
+                "continuation step %d: load factor %.8g, %d Newton iterations",
+                p.steps,
+                point.load_factor,
+                its,
+            )
+            if on_point is not None:
+                on_point(point)
+            if landing is not None:
+                p.end = end = "lambda_max" if landing == st.lambda_max else "lambda_min"
+            else:
+                p.ds = min(
+                    st.ds_max,
+                    max(st.ds_min, p.ds * np.clip(TARGET_ITERATIONS / max(its, 1), 0.5, 2.0)),
+                )
+            if on_step is not None and on_step(p.steps):
+                end = "stopped"
+                break
+        if step is not None and step.c is not None:
+            step.c.destroy()
+        converged = end in ("lambda_max", "lambda_min", "max_steps")
+        message = p.message
+        if end == "max_steps":  # every state converged, but the path is not at its end
+            message = message or (
+                f"the path ended after analysis.max_steps = {st.max_steps} steps at load "
+                f"factor {p.points[-1].load_factor:.6g}, before lambda_max = {st.lambda_max:g}"
+            )
+        if p.switched is False and converged:
+            message = (
+                message or "no bifurcation was met on the path: it stayed on the primary branch"
+            )
+        return PathResult(
+            converged,
+            p.points,
+            p.critical,
+            self.corrector.newton_iterations,
+            p.rejected,
+            time.perf_counter() - t0,
+            end,
+            message,
+            p.switched,
+        )
+
+    def _start(self, observe, on_point) -> PathProgress:
+        """The start (solved at its load factor), its stability and the first tangent."""
+        st, model = self.settings, self.model
         accept = getattr(model, "accept_state", None)
         if accept is not None:
             accept()
@@ -183,141 +329,33 @@ class Continuation:
             observe() if observe is not None else {},
             "start",
         )
-        points, critical = [start], []
         if on_point is not None:
             on_point(start)
         self._hold_phase()
         t_u, t_lam = self.corrector.first_tangent(start)
-        ds, rejected, end, message = st.ds, 0, "max_steps", ""
         switched = None if st.branch == "primary" else False
-        pending_switch = False
-        rate = float(getattr(model, "frame_turn_rate", 0.0))
-        steps = 0
-        step: Step | None = None
-        while steps < st.max_steps:
-            base = points[-1]
-            sigma = ds
-            if rate > 0 and abs(t_lam) > 0:  # a prescribed frame turns <= MAX_FRAME_TURN
-                sigma = min(sigma, MAX_FRAME_TURN / (rate * abs(t_lam)))
-            lam_pred = base.load_factor + sigma * t_lam
-            landing = None
-            if t_lam > 0 and lam_pred >= st.lambda_max:
-                landing = st.lambda_max
-            elif t_lam < 0 and lam_pred <= st.lambda_min:
-                landing = st.lambda_min
-            if step is not None and step.c is not None:  # the last step's covector
-                step.c.destroy()
-            if pending_switch:  # along the critical mode, at the critical load factor
-                step, sigma, landing = self._switch_step(base), min(ds, st.ds), None
-            elif landing is not None:  # Newton at the end's load factor
-                step = Step(base, t_u / t_lam, 1.0, None, 1.0)
-                sigma = landing - base.load_factor
-            else:
-                step = Step(base, t_u, t_lam, self.corrector.covector(t_u), t_lam)
-            ok, its, reason = self.corrector.correct(step, sigma)
-            if not ok:
-                rejected += 1
-                ds *= 0.5
-                log.info("continuation: step of %.3g did not converge (%s): halving", sigma, reason)
-                if ds < st.ds_min:
-                    end = "ds_min"
-                    message = (
-                        f"the corrector did not converge ({reason}) with ds below ds_min = "
-                        f"{st.ds_min:.3g} at load factor {base.load_factor:.6g}: use a smaller "
-                        "analysis.ds_min or more rod.elements"
-                    )
-                    log.warning(message)
-                    break
-                continue
-            steps += 1
-            kind = "switch" if pending_switch else "regular"
-            point = self._point(base, sigma, its, kind, observe)
-            self._hold_phase()
-            new_critical = None
-            counts = (base.stability, point.stability)
-            if (
-                not pending_switch
-                and None not in counts
-                and counts[0].negative_eigenvalues != counts[1].negative_eigenvalues
-                and counts[0].lowest_eigenvalues
-                and counts[1].lowest_eigenvalues
-            ):
-                new_critical = self._locate(step, sigma, point, observe)
-                if new_critical is not None:
-                    critical.append(new_critical)
-            pending_switch = False
-            if (
-                new_critical is not None
-                and switched is False
-                and new_critical.kind == "bifurcation"
-            ):
-                # the path goes on from the critical point along its mode
-                cp = self._critical_point(base, new_critical, step, observe)
-                points.append(cp)
-                if on_point is not None:
-                    on_point(cp)
-                if self._mode_direction(new_critical) is not None:
-                    switched, pending_switch = True, True
-                    self._switch_mode = self._mode_direction(new_critical)
-                    continue
-                message = "the critical mode does not move the centreline: no switching"
-            elif new_critical is not None:
-                cp = self._critical_point(base, new_critical, step, observe)
-                points.append(cp)
-                if on_point is not None:
-                    on_point(cp)
-            self._place(point)
-            if accept is not None:
-                accept()
-            last = points[-1]
-            # the tangent predictor (its sign along the secant, the direction of travel):
-            # it anticipates the path's turn where the secant cuts the corner
-            secant = self.corrector.unit(
-                point.state - last.state, point.load_factor - last.load_factor
-            )
-            # (a neutral direction's phase held: measured, the buckled Greenhill rod's
-            # tangent ran along the symmetry's orbit otherwise, and the path turned back)
-            tangent = self.corrector.tangent(point, along=secant)
-            t_u, t_lam = secant if tangent is None else tangent
-            points.append(point)
-            log.info(
-                "continuation step %d: load factor %.8g, %d Newton iterations",
-                steps,
-                point.load_factor,
-                its,
-            )
-            if on_point is not None and on_point(point):
-                end = "stopped"
-                break
-            if landing is not None:
-                end = "lambda_max" if landing == st.lambda_max else "lambda_min"
-                break
-            ds = min(
-                st.ds_max, max(st.ds_min, ds * np.clip(TARGET_ITERATIONS / max(its, 1), 0.5, 2.0))
-            )
-        if step is not None and step.c is not None:
-            step.c.destroy()
-        converged = end in ("lambda_max", "lambda_min", "max_steps")
-        if end == "max_steps":  # every state converged, but the path is not at its end
-            message = message or (
-                f"the path ended after analysis.max_steps = {st.max_steps} steps at load "
-                f"factor {points[-1].load_factor:.6g}, before lambda_max = {st.lambda_max:g}"
-            )
-        if switched is False and converged:
-            message = (
-                message or "no bifurcation was met on the path: it stayed on the primary branch"
-            )
-        return PathResult(
-            converged,
-            points,
-            critical,
-            self.corrector.newton_iterations,
-            rejected,
-            time.perf_counter() - t0,
-            end,
-            message,
-            switched,
-        )
+        return PathProgress([start], [], t_u, t_lam, st.ds, switched=switched)
+
+    def _resume(self, progress: PathProgress) -> PathProgress:
+        """The state of a :meth:`snapshot`: the model at its last point, the corrector and
+        the check as they were there."""
+        self._place(progress.points[-1])
+        accept = getattr(self.model, "accept_state", None)
+        if accept is not None:
+            accept()
+        if self.check is not None:
+            self.check.neutral = progress.neutral
+        self.corrector.hold_null(progress.null)
+        self.corrector.newton_iterations = progress.newton_iterations
+        return progress
+
+    def snapshot(self) -> PathProgress:
+        """The path's progress at an ``on_step`` call: what :meth:`run` resumes from."""
+        p = self.progress
+        p.newton_iterations = self.corrector.newton_iterations
+        p.null = self.corrector.null_modes()
+        p.neutral = 0.0 if self.check is None else self.check.neutral
+        return p
 
     def _critical_point(self, base: PathPoint, cp: CriticalPoint, step: Step, observe) -> PathPoint:
         """The located critical point as a point of the path (the model is at it)."""

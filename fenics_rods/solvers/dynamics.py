@@ -1,7 +1,7 @@
 """Time integration on PETSc TS: an energy-conserving discrete-gradient step (a TS of type
 python whose step solves the step equations with SNES: petsc4py 3.25 does not expose the
-formulation setter of TSDISCGRAD) and generalised-alpha for second-order systems (TSALPHA2).
-Both see forms and functions, never a principle.
+formulation setter of TSDISCGRAD); generalised-alpha for second-order systems, the same way,
+is fenics_rods.solvers.alpha. Both see forms and functions, never a principle.
 
 Measured on a stiff rod released from a 3D static deflection (docs/NOTES.md): at
 dt = T1/20 the implicit midpoint rule, the trapezoidal rule and generalised-alpha with
@@ -19,17 +19,15 @@ from dataclasses import dataclass
 import numpy as np
 import ufl
 from dolfinx import fem
-from dolfinx.fem.petsc import create_vector, set_bc
 from petsc4py import PETSc
 
 from fenics_rods.solvers.assembly import FormSum, SummedProblem
-from fenics_rods.solvers.convergence import FloorAwareTest, RoundOffTest
+from fenics_rods.solvers.convergence import RoundOffTest
 from fenics_rods.solvers.statics import default_options
 
 log = logging.getLogger(__name__)
 
 PREFIX_ENERGY = "rods_dyn_energy_"
-PREFIX_ALPHA = "rods_dyn_alpha_"
 
 
 @dataclass
@@ -41,7 +39,58 @@ class StepOutcome:
     rejected: int
 
 
-class EnergyIntegrator:
+class HalvingStepper:
+    """What both integrators share: a TS of type python (PETSc keeps the time and the step
+    count) whose one step is ``_substep(h)`` -> (converged, Newton iterations), the state left
+    unchanged where it fails; a failed step is redone as two halves, at most ``max_cuts``
+    deep, so that every :meth:`step` advances by exactly its dt or raises RuntimeError."""
+
+    max_cuts: int = 5
+
+    def _create_ts(self, comm, prefix: str, solution: PETSc.Vec) -> None:
+        self.ts = PETSc.TS().create(comm)
+        self.ts.setOptionsPrefix(prefix)
+        self.ts.setType(PETSc.TS.Type.PYTHON)
+        self._stepper = PythonStep(self._cut_step)
+        self.ts.setPythonContext(self._stepper)
+        self.ts.setSolution(solution)
+        self.ts.setTime(0.0)
+        self.ts.setMaxTime(1e300)
+        self.ts.setMaxSteps(2**31 - 1)
+        self.ts.setUp()
+
+    @property
+    def t(self) -> float:
+        return self.ts.getTime()
+
+    def _substep(self, dt: float) -> tuple[bool, int]:
+        raise NotImplementedError
+
+    def _refusal(self, dt: float, depth: int) -> str:
+        """Why a step of dt failed after ``depth`` cuts (the RuntimeError's message)."""
+        raise NotImplementedError
+
+    def step(self, dt: float) -> StepOutcome:
+        """Advance by one TS step of size dt (made of halved sub-steps where Newton fails)."""
+        self.ts.setTimeStep(dt)
+        self.ts.step()
+        return self._stepper.result()
+
+    def _cut_step(self, dt: float, depth: int = 0) -> StepOutcome:
+        """Advance by dt; a failed step is redone as two halves (at most max_cuts deep)."""
+        ok, its = self._substep(dt)
+        if ok:
+            return StepOutcome(dt, its, 0)
+        if depth >= self.max_cuts:
+            raise RuntimeError(self._refusal(dt, depth))
+        first = self._cut_step(0.5 * dt, depth + 1)
+        second = self._cut_step(0.5 * dt, depth + 1)
+        return StepOutcome(
+            dt, its + first.iterations + second.iterations, 1 + first.rejected + second.rejected
+        )
+
+
+class EnergyIntegrator(HalvingStepper):
     """The discrete-gradient step in midpoint unknowns (see FourFieldModel.energy_step_forms).
 
     Args:
@@ -112,22 +161,9 @@ class EnergyIntegrator:
         self.max_cuts = max_cuts
         # midpoint states (time, values) of the last two steps, for the predictor
         self._mids: list[tuple[float, np.ndarray]] = []
-        # PETSc TS keeps the time, the step size and the step count (and takes -ts_ options
-        # under the same prefix); its step is this class's discrete-gradient step.
-        self.ts = PETSc.TS().create(u.function_space.mesh.comm)
-        self.ts.setOptionsPrefix(PREFIX_ENERGY)
-        self.ts.setType(PETSc.TS.Type.PYTHON)
-        self.ts.setPythonContext(_DiscreteGradientTS(self))
-        self.ts.setSolution(u.x.petsc_vec)
-        self.ts.setTime(0.0)
-        self.ts.setMaxTime(1e300)
-        self.ts.setMaxSteps(2**31 - 1)
-        self.ts.setUp()
-        self._outcome: StepOutcome | Exception | None = None
-
-    @property
-    def t(self) -> float:
-        return self.ts.getTime()
+        # PETSc TS keeps the time, the step size and the step count; its step is this
+        # class's discrete-gradient step
+        self._create_ts(u.function_space.mesh.comm, PREFIX_ENERGY, u.x.petsc_vec)
 
     def _predictor(self, dt: float) -> np.ndarray:
         """The second start: the midpoint state extrapolated from the last two midpoints.
@@ -207,31 +243,11 @@ class EnergyIntegrator:
         ]
         self.ts.setTime(float(state["t"][0]))
 
-    def step(self, dt: float) -> StepOutcome:
-        """Advance by one TS step of size dt (made of halved sub-steps where Newton fails)."""
-        self.ts.setTimeStep(dt)
-        self.ts.step()
-        outcome, self._outcome = self._outcome, None
-        if isinstance(outcome, Exception):
-            raise outcome
-        assert outcome is not None
-        return outcome
-
-    def _cut_step(self, dt: float, depth: int = 0) -> StepOutcome:
-        """Advance by dt; a failed step is redone as two halves (at most max_cuts deep)."""
-        ok, its = self._substep(dt)
-        if ok:
-            return StepOutcome(dt, its, 0)
-        if depth >= self.max_cuts:
-            raise RuntimeError(
-                f"time step {dt:.3g} did not converge after {depth} cuts; the "
-                "energy-conserving step keeps the modes far stiffer than 1/dt^2 undamped: "
-                'integrator = "alpha" with rho_inf < 1 damps them'
-            )
-        first = self._cut_step(0.5 * dt, depth + 1)
-        second = self._cut_step(0.5 * dt, depth + 1)
-        return StepOutcome(
-            dt, its + first.iterations + second.iterations, 1 + first.rejected + second.rejected
+    def _refusal(self, dt: float, depth: int) -> str:
+        return (
+            f"time step {dt:.3g} did not converge after {depth} cuts; the "
+            "energy-conserving step keeps the modes far stiffer than 1/dt^2 undamped: "
+            'integrator = "alpha" with rho_inf < 1 damps them'
         )
 
     def destroy(self) -> None:
@@ -239,120 +255,29 @@ class EnergyIntegrator:
         self.problem.destroy()
 
 
-class _DiscreteGradientTS:
-    """The python context of the energy scheme's TS: one call of step() is one time step."""
+class PythonStep:
+    """The python context of a TS whose step is an integrator's own (``advance(dt)``, a
+    :class:`StepOutcome`): one call of step() is one time step. Errors are handed back by
+    :meth:`result` (an exception raised inside step() would reach the caller as a bare PETSc
+    error code)."""
 
-    def __init__(self, integrator: EnergyIntegrator) -> None:
-        self.integrator = integrator
+    def __init__(self, advance: Callable[[float], StepOutcome]) -> None:
+        self.advance = advance
+        self._outcome: StepOutcome | Exception | None = None
 
     def step(self, ts: PETSc.TS) -> None:
-        # errors are handed back to EnergyIntegrator.step (an exception raised here would
-        # reach the caller as a bare PETSc error code)
         try:
-            self.integrator._outcome = self.integrator._cut_step(ts.getTimeStep())
+            self._outcome = self.advance(ts.getTimeStep())
         except RuntimeError as err:
-            self.integrator._outcome = err
+            self._outcome = err
+
+    def result(self) -> StepOutcome:
+        """The outcome of the last step (raises its error)."""
+        outcome, self._outcome = self._outcome, None
+        if isinstance(outcome, Exception):
+            raise outcome
+        assert outcome is not None
+        return outcome
 
 
-class AlphaIntegrator:
-    """Generalised-alpha for M(u) u_tt + ... = F (PETSc TSALPHA2, spectral radius rho_inf)."""
-
-    def __init__(
-        self,
-        u: fem.Function,
-        velocity: fem.Function,
-        acceleration: fem.Function,
-        shifts: tuple[fem.Constant, fem.Constant],
-        residual: list[ufl.Form],
-        jacobian: list[ufl.Form],
-        bcs: list[fem.DirichletBC],
-        rho_inf: float,
-        dt: float,
-        petsc_options: dict | None = None,
-        prescribe: Callable[..., None] | None = None,
-        jit_options: dict | None = None,
-    ) -> None:
-        self.u, self.velocity, self.acceleration = u, velocity, acceleration
-        self.prescribe = prescribe
-        self.shifts, self.bcs = shifts, bcs
-        self.F = FormSum(residual, jit_options)
-        self.J = FormSum(jacobian, jit_options)
-        comm = u.function_space.mesh.comm
-        self.A = self.J.create_matrix()
-        self.b = create_vector(u.function_space)
-        self.ts = PETSc.TS().create(comm)
-        self.ts.setOptionsPrefix(PREFIX_ALPHA)
-        self.ts.setType("alpha2")
-        self.ts.setI2Function(self._function, self.b)
-        self.ts.setI2Jacobian(self._jacobian, self.A, self.A)
-        self.ts.setTime(0.0)
-        self.ts.setTimeStep(dt)
-        self.ts.setMaxTime(1e300)
-        self.ts.setMaxSteps(2**31 - 1)
-        self.ts.setExactFinalTime(PETSc.TS.ExactFinalTime.MATCHSTEP)
-        opts = PETSc.Options()
-        snes_defaults = default_options(comm.size) | {
-            "snes_stol": 1e-9,
-            "snes_linesearch_type": "bt",
-            "ts_max_snes_failures": -1,
-        }
-        # petsc4py's setAlphaRadius reaches TSALPHA, not TSALPHA2 (measured: no effect), so
-        # the spectral radius goes through the options database.
-        options = snes_defaults | {"ts_alpha_radius": rho_inf} | (petsc_options or {})
-        for key, value in options.items():
-            opts[PREFIX_ALPHA + key] = value
-        self.ts.setFromOptions()
-        self.ts.getSNES().setConvergenceTest(FloorAwareTest())
-        for key in options:
-            del opts[PREFIX_ALPHA + key]
-        self.x = u.x.petsc_vec.duplicate()
-        self.v = velocity.x.petsc_vec.duplicate()
-        u.x.petsc_vec.copy(self.x)
-        velocity.x.petsc_vec.copy(self.v)
-        self.ts.setSolution2(self.x, self.v)
-        self.ts.setUp()
-
-    @staticmethod
-    def _copy(vec: PETSc.Vec, f: fem.Function) -> None:
-        vec.copy(f.x.petsc_vec)
-        f.x.scatter_forward()
-
-    def _function(self, ts, t, x, xdot, xdotdot, F) -> None:
-        if self.prescribe is not None:  # supports at the stage time
-            self.prescribe(t)
-        self._copy(x, self.u)
-        self._copy(xdot, self.velocity)
-        self._copy(xdotdot, self.acceleration)
-        with F.localForm() as f:
-            f.set(0.0)
-        self.F.vector(F)
-        self.J.lift(F, self.bcs, x, -1.0)
-        F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        set_bc(F, self.bcs, x, -1.0)
-
-    def _jacobian(self, ts, t, x, xdot, xdotdot, v_shift, a_shift, J, P) -> None:
-        self.shifts[0].value = v_shift
-        self.shifts[1].value = a_shift
-        self._copy(x, self.u)
-        self._copy(xdot, self.velocity)
-        self._copy(xdotdot, self.acceleration)
-        J.zeroEntries()
-        self.J.matrix(J, self.bcs, diag=1.0)
-        J.assemble()
-
-    def step(self, dt: float) -> StepOutcome:
-        """Advance by one TS step of size dt."""
-        self.ts.setTimeStep(dt)
-        self.ts.step()
-        snes = self.ts.getSNES()
-        if self.ts.getConvergedReason() < 0 or snes.getConvergedReason() <= 0:
-            reason = snes.getConvergedReason()
-            raise RuntimeError(f"generalised-alpha step did not converge ({reason})")
-        x, v = self.ts.getSolution2()
-        self._copy(x, self.u)
-        self._copy(v, self.velocity)
-        return StepOutcome(dt, snes.getIterationNumber(), 0)
-
-    def destroy(self) -> None:
-        for obj in (self.ts, self.A, self.b, self.x, self.v):
-            obj.destroy()
+__all__ = ["PREFIX_ENERGY", "EnergyIntegrator", "HalvingStepper", "PythonStep", "StepOutcome"]
