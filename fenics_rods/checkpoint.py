@@ -16,12 +16,13 @@ import hashlib
 import json
 import os
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
 
-from fenics_rods.errors import SceneError
+from fenics_rods.errors import OutputError, SceneError
 
 FOLDER = "checkpoint"
 META = "checkpoint.json"
@@ -47,11 +48,30 @@ def scene_hash(described: dict) -> str:
 
 def _atomic(path: Path, write) -> None:
     tmp = path.with_name(path.name + f".tmp-{os.getpid()}")
-    with open(tmp, "wb") as fh:
-        write(fh)
-        fh.flush()
-        os.fsync(fh.fileno())
+    try:
+        with open(tmp, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except BaseException:  # a full disk: no partial file left beside the last checkpoint
+        tmp.unlink(missing_ok=True)
+        raise
     os.replace(tmp, path)
+
+
+def _agreed(comm: MPI.Comm, out_dir: Path, write=None) -> None:
+    """Run this rank's ``write`` (if any), then agree: an OSError on any rank (a full disk)
+    is raised as OutputError on every rank, in place of the barrier (raised on one rank
+    alone, the others would wait in it)."""
+    problem = None
+    try:
+        if write is not None:
+            write()
+    except OSError as err:
+        problem = err.strerror or str(err)
+    problems = [p for p in comm.allgather(problem) if p is not None]
+    if problems:
+        raise OutputError(str(out_dir), problems[0])
 
 
 def write(
@@ -63,18 +83,17 @@ def write(
     history: list[dict],
     meta: dict,
 ) -> None:
-    """Write the checkpoint of ``step`` (collective)."""
+    """Write the checkpoint of ``step`` (collective); a write that fails on any rank raises
+    OutputError on every rank, the last complete checkpoint left as it was."""
     folder = Path(out_dir) / FOLDER
-    if comm.rank == 0:
-        folder.mkdir(parents=True, exist_ok=True)
-    comm.barrier()
+    root = comm.rank == 0
+    _agreed(comm, out_dir, partial(folder.mkdir, parents=True, exist_ok=True) if root else None)
     name = f"state-{step:09d}.r{comm.rank}.npz"
-    _atomic(folder / name, lambda fh: np.savez(fh, **arrays))
-    comm.barrier()
-    if comm.rank == 0:
-        record = meta | {"step": step, "t": t, "ranks": comm.size, "history": history}
-        _atomic(folder / META, lambda fh: fh.write(json.dumps(record).encode()))
-    comm.barrier()
+    _agreed(comm, out_dir, partial(_atomic, folder / name, lambda fh: np.savez(fh, **arrays)))
+    record = meta | {"step": step, "t": t, "ranks": comm.size, "history": history}
+    text = json.dumps(record).encode() if root else b""
+    write_meta = partial(_atomic, folder / META, lambda fh: fh.write(text))
+    _agreed(comm, out_dir, write_meta if root else None)
     for old in folder.glob(f"state-*.r{comm.rank}.npz"):
         if old.name != name:
             old.unlink(missing_ok=True)

@@ -21,7 +21,8 @@ def _parser() -> argparse.ArgumentParser:
         prog="fenics-rods",
         description="Geometrically exact Kirchhoff rods with FEniCSx (Romero & Gebhardt).",
         epilog="Exit status: 0 converged, 1 not converged or interrupted (SIGTERM, Ctrl-C: "
-        "stopped between steps, the steps done written), 2 bad input.",
+        "stopped between steps, the steps done written), 2 bad input or an output folder that "
+        "cannot take the results (in use, unwritable, full: nothing written).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="solve a scene and write results")
@@ -146,7 +147,7 @@ def _study(args: argparse.Namespace, comm, say) -> int:
 
     _no_petsc_signal_handler()  # before PETSc starts: a closed stdout is not a crash
 
-    from fenics_rods.errors import SceneError
+    from fenics_rods.errors import OutputError, SceneError
     from fenics_rods.study import run_study
 
     words = ["fenics-rods", "study", args.scene]
@@ -169,6 +170,8 @@ def _study(args: argparse.Namespace, comm, say) -> int:
     except SceneError as err:
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OutputError as err:
+        return _output_failed(err, comm, say)
     failed = sum(not row["converged"] for row in result.rows)
     say(result.accuracy)
     for line in result.fitted:
@@ -184,7 +187,7 @@ def _study(args: argparse.Namespace, comm, say) -> int:
 def _batch(args: argparse.Namespace, comm, say) -> int:
     """fenics-rods batch: every scene, one table, and the exit status."""
     _no_petsc_signal_handler()  # before PETSc starts (the imports below start it)
-    from fenics_rods.errors import SceneError
+    from fenics_rods.errors import OutputError, SceneError
     from fenics_rods.study.batch import run_batch
 
     try:
@@ -192,6 +195,8 @@ def _batch(args: argparse.Namespace, comm, say) -> int:
     except SceneError as err:
         say(f"fenics-rods: bad input: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OutputError as err:
+        return _output_failed(err, comm, say)
     failed = [r["scene"] for r in result.rows if not r["converged"]]
     say(
         f"batch: {len(result.rows)} scenes in {result.wall_time:.1f} s"
@@ -241,14 +246,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     from fenics_rods import stop
 
     stop.install()
-    from fenics_rods.errors import ConvergenceError
+    from fenics_rods.errors import ConvergenceError, OutputError
     from fenics_rods.runner import run
 
     try:
         result = run(scene, out, comm, progress=_progress_bar(comm.rank), restart=restart)
-    except SceneError as err:  # a checkpoint that does not fit (found before writing)
+    except SceneError as err:  # a checkpoint or a folder that does not fit (before writing)
         say(f"fenics-rods: bad input in {args.scene}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OutputError as err:  # a full disk on the way: cleaned up, DIR as it was
+        return _output_failed(err, comm, say)
     except ConvergenceError as err:  # a failure the runner could not report in files
         say(f"fenics-rods: NOT CONVERGED: {err}", file=sys.stderr)
         return EXIT_NOT_CONVERGED
@@ -270,6 +277,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not result.converged:
         say(f"fenics-rods: {s['message']}", file=sys.stderr)
     return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+
+
+def _output_failed(err: Exception, comm, say) -> int:
+    """A write that failed (OutputError): the message, and exit status 2 as for a folder that
+    cannot be written; the same status as bad input, for a scheduler's script that does not
+    tell them apart: nothing was written, the run must be started again once the folder
+    can take it. A process holding an HDF5 file that failed cannot end normally (closing
+    it aborts: fenics_rods.h5errors): it ends here, on every rank, its clean-up done."""
+    from fenics_rods import h5errors
+
+    say(f"fenics-rods: {err}", file=sys.stderr)
+    if h5errors.unclosable():
+        comm.barrier()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_BAD_INPUT)
+    return EXIT_BAD_INPUT
 
 
 def _print(*args, **kwargs) -> None:

@@ -23,3 +23,26 @@ class SceneError(FenicsRodsError, ValueError):
 
 class ConvergenceError(FenicsRodsError, RuntimeError):
     """A nonlinear solve did not converge (after every allowed step cut)."""
+
+
+class OutputError(FenicsRodsError, OSError):
+    """The results could not be written into the output folder (a full disk, a quota, a
+    file-size limit, an I/O error): raised on every rank at once, with the staging folder
+    removed and DIR's earlier results as they were (the CLI's exit status 2, as for a folder
+    it cannot write into).
+
+    Args:
+        folder: the output folder.
+        reason: the system's text for the failure, e.g. "No space left on device".
+    """
+
+    def __init__(self, folder: str, reason: str) -> None:
+        self.folder = str(folder)
+        self.reason = reason
+        super().__init__(
+            f"cannot write the results into {self.folder!r}: {reason}; free space and run "
+            "again (or write elsewhere: --out)"
+        )
+
+    def __reduce__(self):  # pickled whole (its arguments are not OSError's)
+        return (type(self), (self.folder, self.reason))

@@ -7,10 +7,16 @@ a folder in use is refused before it writes anything; a lock whose process is go
 host (a run killed by SIGKILL or a crash) is stale and is taken over, and the staging folders
 such runs left (``.fenics-rods-partial-*``) are removed: with the lock held, no live run can
 be writing them. A lock from another host cannot be checked and is refused with advice.
+
+Space: :func:`check_space` refuses a run whose estimated output does not fit the free space
+of DIR's file system before anything is written, and :func:`abandon` cleans up after a write
+that failed (a full disk): the staging folder emptied and removed, the lock released.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import shutil
 import socket
@@ -22,6 +28,8 @@ from fenics_rods.errors import SceneError
 
 LOCK = ".fenics-rods.lock"
 PARTIAL = ".fenics-rods-partial-"
+#: what a write that fails for want of room (or of a working disk) sets errno to
+WRITE_FAILURES = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EROFS})
 
 
 def _alive(pid: int) -> bool:
@@ -66,10 +74,14 @@ def _take(out_dir: Path) -> str | None:
             continue
         except OSError as err:
             return f"cannot write into {str(out_dir)!r}: {err.strerror}"
-        with os.fdopen(fd, "w") as fh:
-            fh.write(mine)
+        try:
+            with os.fdopen(fd, "w") as fh:
+                fh.write(mine)
+        except OSError as err:  # a full disk: the lock's one line does not fit
+            lock.unlink(missing_ok=True)
+            return f"cannot write into {str(out_dir)!r}: {err.strerror}"
         for stale in out_dir.glob(f"{PARTIAL}*"):  # left by dead runs
-            shutil.rmtree(stale, ignore_errors=True)
+            remove_stage(stale)
         return None
     return f"{str(out_dir)!r}: the lock {LOCK} could not be taken"
 
@@ -89,4 +101,85 @@ def release(out_dir: Path, comm: MPI.Comm) -> None:
         (Path(out_dir) / LOCK).unlink(missing_ok=True)
 
 
-__all__ = ["LOCK", "PARTIAL", "claim", "release"]
+def remove_stage(stage: Path) -> None:
+    """Remove a staging folder, its files emptied first: an open file's space comes back
+    only when it is closed, an emptied one's at once (a full disk has room again for what
+    is still to be closed, such as HDF5's last metadata)."""
+    for item in stage.glob("*") if stage.is_dir() else ():
+        with contextlib.suppress(OSError):
+            os.truncate(item, 0)
+    shutil.rmtree(stage, ignore_errors=True)
+
+
+def abandon(out_dir: Path, comm: MPI.Comm) -> None:
+    """After a write failed: remove this run's staging folder and release its lock
+    (collective; nothing else in DIR is touched; a lock that is not this run's is left)."""
+    comm.barrier()
+    if comm.rank == 0:
+        out_dir = Path(out_dir)
+        remove_stage(out_dir / f"{PARTIAL}{os.getpid()}")
+        lock = out_dir / LOCK
+        with contextlib.suppress(OSError):
+            if lock.read_text() == f"{socket.gethostname()} {os.getpid()}\n":
+                lock.unlink()
+    comm.barrier()
+
+
+def folder_of(path: Path) -> Path:
+    """The output folder a file is written for (the staging folder's parent)."""
+    parent = Path(path).parent
+    return parent.parent if parent.name.startswith(PARTIAL) else parent
+
+
+def free_space(path: Path) -> int:
+    """Bytes free to this user on the file system that holds ``path``, or would hold it
+    (its nearest existing parent)."""
+    path = Path(path).absolute()
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    st = os.statvfs(path)
+    return st.f_bavail * st.f_frsize
+
+
+def size_text(n: float) -> str:
+    """Bytes in binary units: 96 KiB, 1.5 MiB."""
+    units = ["bytes", "KiB", "MiB", "GiB"]
+    while n >= 1024 and len(units) > 1:
+        n, units = n / 1024, units[1:]
+    return f"{n:.0f} {units[0]}" if units[0] in ("bytes", "KiB") else f"{n:.1f} {units[0]}"
+
+
+def check_space(out_dir: Path, need: int, what: str, comm: MPI.Comm) -> None:
+    """Refuse a run whose output (``need`` bytes, ``what`` says of what) does not fit the
+    free space of ``out_dir``'s file system (collective, rank 0 measures); raises SceneError
+    naming output.dir (exit 2) before anything is written."""
+    message = None
+    if comm.rank == 0:
+        try:
+            free = free_space(out_dir)
+        except OSError:  # no statvfs: the writes themselves will tell
+            free = None
+        if free is not None and need > free:
+            message = (
+                f"{str(out_dir)!r} has {size_text(free)} free, but this run writes about "
+                f"{size_text(need)} ({what}): free space, write elsewhere (--out) or write "
+                "less (output.xdmf = false, analysis.output_every)"
+            )
+    message = comm.bcast(message, root=0)
+    if message is not None:
+        raise SceneError("output.dir", message)
+
+
+__all__ = [
+    "LOCK",
+    "PARTIAL",
+    "WRITE_FAILURES",
+    "abandon",
+    "check_space",
+    "claim",
+    "folder_of",
+    "free_space",
+    "release",
+    "remove_stage",
+    "size_text",
+]

@@ -8,8 +8,11 @@ from pathlib import Path
 
 from mpi4py import MPI
 
+from fenics_rods import outdir
+from fenics_rods.errors import OutputError
 from fenics_rods.jitclock import JitClock
 from fenics_rods.meshes.interval import Orientation
+from fenics_rods.runner import budget
 from fenics_rods.runner.buckling import run_buckling
 from fenics_rods.runner.build import build_model
 from fenics_rods.runner.continuation import run_continuation
@@ -36,6 +39,12 @@ def run(
     happens (:class:`fenics_rods.jitclock.JitClock`); ``solve``, ``modes`` and ``stability``
     exclude it. ``restart``: a dynamic run continues from the last checkpoint in that
     folder (output.checkpoint_every; the same scene up to t_end, the same rank count).
+
+    Raises:
+        SceneError: bad input, or ``out_dir`` in use, unwritable or without room for the
+            estimated results (fenics_rods.runner.budget): before the solve, nothing written.
+        OutputError: a write failed on the way (a full disk): on every rank, with the
+            staging folder removed, the lock released and ``out_dir`` as it was.
     """
     with JitClock() as clock:
         t_start = time.perf_counter()
@@ -44,25 +53,37 @@ def run(
         else:
             model = build_model(scene, comm, orientation)
         build_time = time.perf_counter() - t_start
-        if scene.analysis.type == "dynamic":
-            result = run_dynamic(
-                scene,
-                model,
-                out_dir,
-                comm,
-                t_start,
-                clock,
-                progress,
-                None if restart is None else Path(restart),
-            )
-        elif scene.analysis.type == "continuation":
-            result = run_continuation(scene, model, out_dir, comm, t_start, clock)
-        elif scene.analysis.type == "buckling":
-            result = run_buckling(scene, model, out_dir, comm, t_start, clock)
-        else:
-            result = run_static(scene, model, out_dir, comm, t_start, clock)
+        if out_dir is not None:  # refused before the solve if the results cannot fit
+            outdir.check_space(Path(out_dir), *budget.estimate(scene, model, comm), comm)
+        try:
+            result = _dispatch(scene, model, out_dir, comm, t_start, clock, progress, restart)
+        except OutputError:  # a full disk on the way: DIR as it was, the lock given back
+            if out_dir is not None:
+                outdir.abandon(Path(out_dir), comm)
+            raise
     result.build_time = build_time
     return result
+
+
+def _dispatch(
+    scene: Scene,
+    model,
+    out_dir: str | Path | None,
+    comm: MPI.Comm,
+    t_start: float,
+    clock: JitClock,
+    progress: Callable[[int, int, float], None] | None,
+    restart: str | Path | None,
+) -> RunResult:
+    """The analysis type's runner."""
+    if scene.analysis.type == "dynamic":
+        restart = None if restart is None else Path(restart)
+        return run_dynamic(scene, model, out_dir, comm, t_start, clock, progress, restart)
+    if scene.analysis.type == "continuation":
+        return run_continuation(scene, model, out_dir, comm, t_start, clock)
+    if scene.analysis.type == "buckling":
+        return run_buckling(scene, model, out_dir, comm, t_start, clock)
+    return run_static(scene, model, out_dir, comm, t_start, clock)
 
 
 __all__ = ["run"]

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from fenics_rods import io
+from fenics_rods import io, outdir
 from fenics_rods.models.base import RodModel
 from fenics_rods.scene import Scene
 
@@ -74,6 +74,8 @@ def render(model: RodModel, comm: MPI.Comm, path: Path, scene: Scene) -> bool:
                 up=-np.asarray(gravity[0]) if gravity else None,
             )
             ok = True
+        except OSError as err:  # a full disk: the stage raises it on every rank at commit
+            _failed(path, err)
         except Exception as err:  # the results stand without the picture
             log.warning("rod.png was not written: %s", err)
     return bool(comm.bcast(ok, root=0))
@@ -89,6 +91,8 @@ def plot_history_file(history: list[dict], scene: Scene, stage, comm: MPI.Comm) 
 
             plot_history(history, stage.path("history.png"), title=Path(scene.source).stem)
             ok = True
+        except OSError as err:
+            _failed(stage.path("history.png"), err)
         except Exception as err:
             log.warning("history.png was not written: %s", err)
     return bool(comm.bcast(ok, root=0))
@@ -114,9 +118,19 @@ def animate(frames: list, scene: Scene, stage, comm: MPI.Comm) -> bool:
                 view_normal=None if view is None else np.asarray(view),
             )
             ok = True
+        except OSError as err:
+            _failed(stage.path("rod.gif"), err)
         except Exception as err:
             log.warning("rod.gif was not written: %s", err)
     return bool(comm.bcast(ok, root=0))
+
+
+def _failed(path: Path, err: OSError) -> None:
+    """A picture that could not be written for want of space (or a quota, a size limit, an
+    I/O error) is a failed run, not a warning: its stage raises it on every rank at commit.
+    Other OSErrors (a graphics library that does not load) leave the results without it."""
+    if err.errno not in outdir.WRITE_FAILURES or not io.StagedOutput.record(path, err):
+        log.warning("%s was not written: %s", path.name, err)
 
 
 __all__ = ["animate", "plot_history_file", "render", "support_symbols"]

@@ -20,7 +20,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fenics_rods import io
-from fenics_rods.errors import ConvergenceError, SceneError
+from fenics_rods.errors import ConvergenceError, OutputError, SceneError
 from fenics_rods.scene import Scene, load_scene
 
 log = logging.getLogger(__name__)
@@ -72,7 +72,10 @@ def run_batch(
 
     Raises:
         SceneError: a scene file is bad (its key named, the file in the message), or
-            ``out_dir`` is a file; raised on every rank before anything is written.
+            ``out_dir`` is a file; raised on every rank before anything is written. Also a
+            scene's folder in use or without room for its results (after the scenes before
+            it are written).
+        OutputError: a scene's results or the tables could not be written (a full disk).
     """
     from fenics_rods.runner import run
 
@@ -92,6 +95,10 @@ def run_batch(
     order = sorted(range(len(scenes)), key=lambda k: (-_cost(scenes[k]), k))
     mine = [k for i, k in enumerate(order) if i % comm.size == comm.rank]
     records = []
+    # a scene whose folder cannot take its results (in use, no room: SceneError before its
+    # solve; a full disk on the way: OutputError) ends this rank's share; the ranks agree on
+    # it after their shares (raised on one rank alone, the others would wait in the gather)
+    refused: tuple[str, str, str] | None = None
     for k in mine:
         start = time.perf_counter()
         try:
@@ -100,9 +107,19 @@ def run_batch(
             message = summary.get("message", "")
         except ConvergenceError as err:  # a failure the runner could not report in files
             summary, converged, message = {}, False, str(err)
+        except SceneError as err:
+            refused = ("scene", err.key, f"{err.message} (scene {names[k]})")
+            break
+        except OutputError as err:
+            refused = ("output", err.folder, err.reason)
+            break
         records.append(_row(k, names[k], scenes[k], summary, converged, message, comm.rank))
         records[-1]["wall_time_s"] = time.perf_counter() - start
         log.info("batch: %s %s", names[k], "converged" if converged else "NOT converged")
+    refusals = [r for r in comm.allgather(refused) if r is not None]
+    if refusals:
+        kind, where, why = refusals[0]
+        raise SceneError(where, why) if kind == "scene" else OutputError(where, why)
     gathered = comm.gather(records, root=0)
     stage = io.StagedOutput(out, comm)
     try:

@@ -17,7 +17,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fenics_rods import io
-from fenics_rods.errors import SceneError
+from fenics_rods.errors import OutputError, SceneError
 from fenics_rods.study import plot, report
 from fenics_rods.study.grid import Grid, GridPoint, build_grid
 from fenics_rods.study.measure import EventClock, PeakMemory
@@ -118,6 +118,8 @@ def run_study(
             except Exception as err:  # every rank must learn of it, or they would wait
                 payload = err
         payload = comm.bcast(payload, root=0)
+        if isinstance(payload, OSError) and not isinstance(payload, OutputError):
+            raise OutputError(str(out), payload.strerror or str(payload)) from payload
         if isinstance(payload, BaseException):
             raise payload
         assert isinstance(payload, StudyResult)
