@@ -158,7 +158,7 @@ class SeriesWriter:
         """The system's "No space left on device" if the file system lacks room for a
         write of ``size`` bytes (and the margin), else None."""
         free = outdir.free_space(self.path.parent)
-        if free >= self.ROOM * size + self.MARGIN or not self.ROOM:
+        if free is None or free >= self.ROOM * size + self.MARGIN or not self.ROOM:
             return None
         return f"{os.strerror(errno.ENOSPC)} ({outdir.size_text(free)} free)"
 

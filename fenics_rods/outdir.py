@@ -131,14 +131,18 @@ def folder_of(path: Path) -> Path:
     return parent.parent if parent.name.startswith(PARTIAL) else parent
 
 
-def free_space(path: Path) -> int:
+def free_space(path: Path) -> int | None:
     """Bytes free to this user on the file system that holds ``path``, or would hold it
-    (its nearest existing parent)."""
+    (its nearest existing parent); None where it reports no size at all (some FUSE file
+    systems: its 0 free would refuse every run) or cannot be asked."""
     path = Path(path).absolute()
     while not path.exists() and path != path.parent:
         path = path.parent
-    st = os.statvfs(path)
-    return st.f_bavail * st.f_frsize
+    try:
+        st = os.statvfs(path)
+    except OSError:
+        return None
+    return st.f_bavail * st.f_frsize if st.f_blocks else None
 
 
 def size_text(n: float) -> str:
@@ -155,10 +159,7 @@ def check_space(out_dir: Path, need: int, what: str, comm: MPI.Comm) -> None:
     naming output.dir (exit 2) before anything is written."""
     message = None
     if comm.rank == 0:
-        try:
-            free = free_space(out_dir)
-        except OSError:  # no statvfs: the writes themselves will tell
-            free = None
+        free = free_space(out_dir)  # None: unknown, the writes themselves will tell
         if free is not None and need > free:
             message = (
                 f"{str(out_dir)!r} has {size_text(free)} free, but this run writes about "

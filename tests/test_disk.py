@@ -26,8 +26,8 @@ import pytest
 from full_disk import EARLIER
 from scenes import REPO, SWING_TOML
 
-#: a 200-step swing writing every 10th step: ~2 s of stepping, ~300 KiB estimated
-SWING = SWING_TOML.format(t_end=2.0, EA=1.0e4, extra="output_every = 10", output="")
+#: a 400-step swing writing every 20th step: 2-3 s of stepping, 480 KiB estimated
+SWING = SWING_TOML.format(t_end=4.0, EA=1.0e4, extra="output_every = 20", output="")
 HELPER = Path(__file__).with_name("full_disk.py")
 LOCK = "/tmp/fenics_rods_mpi.lock"  # as conftest.run_mpi: one MPI job at a time
 #: the CLI without the writer's room check before each step: HDF5 itself meets the full
@@ -109,7 +109,7 @@ def test_a_disk_that_fills_up_during_the_run_ends_it_with_exit_2(
     """Filled between two output steps, the writer's room check stops the run before HDF5
     writes; without that check HDF5's failure itself, which DOLFINx does not report
     serially (fenics_rods.h5errors), is seen after the step."""
-    report = on_a_tiny_disk(tmp_path, "512k", fill=True, launcher=[], room_check=room_check)
+    report = on_a_tiny_disk(tmp_path, "768k", fill=True, launcher=[], room_check=room_check)
     assert_refused_cleanly(report)
     assert report["filled"] > 0
     lines = report["stderr"].strip().splitlines()
@@ -135,7 +135,7 @@ def test_a_disk_that_fills_up_under_mpi_ends_both_ranks_with_exit_2(
     (fenics_rods.h5errors); the ranks agree, clean up and end with os._exit: no hang, no
     abort."""
     launcher = [mpirun, "-n", "2"]
-    report = on_a_tiny_disk(tmp_path, "512k", fill=True, launcher=launcher, room_check=False)
+    report = on_a_tiny_disk(tmp_path, "768k", fill=True, launcher=launcher, room_check=False)
     assert_refused_cleanly(report)
     err = report["stderr"]
     assert "No space left on device" in err and "BAD TERMINATION" not in err, err
@@ -181,7 +181,7 @@ def test_the_estimate_refuses_a_run_when_statvfs_reports_too_little(
     class Full:
         def __init__(self, path) -> None:
             st = real(path)
-            self.f_frsize, self.f_bavail = st.f_frsize, 20
+            self.f_frsize, self.f_blocks, self.f_bavail = st.f_frsize, st.f_blocks, 20
 
     monkeypatch.setattr(outdir.os, "statvfs", Full)
     out = tmp_path / "out"

@@ -37,8 +37,9 @@ from fenics_rods.scene import Scene
 DATASET, HEAD = SeriesWriter.DATASET, SeriesWriter.HEAD
 #: bytes of an HDF5 group (one a field)
 GROUP = 2048
-#: bytes of a CSV row and of a JSON summary's fixed part and per-step entry
-ROW, SUMMARY, SUMMARY_STEP = 512, 16384, 512
+#: bytes of a CSV row (a dynamic run's 16 columns of up to 24 characters; 207 measured), of
+#: a JSON summary's fixed part and of its entry a load step
+ROW, SUMMARY, SUMMARY_STEP = 384, 16384, 512
 #: pictures (about twice the largest measured, see the module docstring)
 ROD_PNG, PLOT_PNG, GIF_FRAME = 160 * 1024, 96 * 1024, 8 * 1024
 #: rod.gif's frames at most (fenics_rods.render_animation.MAX_FRAMES, not imported here:
