@@ -15,6 +15,8 @@ import pytest
 from scenes import cantilever, solve
 
 from fenics_rods.references import extensible_elastica
+from fenics_rods.runner import run
+from fenics_rods.scene import parse_scene
 
 #: the elastica's tip error against shooting at 64 elements (measured 1.1e-8 at EA L^2/EI = 1,
 #: 1.1e-9 at 1e4, 5.6e-9 at 1e8 and 1e12: the reduced axial rule near inextensibility)
@@ -71,3 +73,22 @@ def test_more_ranks_than_elements(tmp_path, run_mpi) -> None:
     parallel = json.loads((tmp_path / "two" / "summary.json").read_text())["tip"]["position"]
     serial = solve(elastica(1.0, 1e4, elements=1)).summary["tip"]["position"]
     assert np.allclose(parallel, serial, rtol=0, atol=1e-10)
+
+
+def test_a_mesh_too_fine_for_double_precision_says_so() -> None:
+    """10^5 elements: the stiffness of this fourth-order problem has a condition number of
+    about 1e20 (~N^4), and the LU of the straight rod's tangent leaves ||J du + F|| = 33 ||F||
+    (measured; 0.68 at 16384 elements, which converge). The run is not converged, says why and
+    what to do, and stops at the first failed step instead of halving it ten times (halving
+    cannot help; the advice to take more load steps would be wrong)."""
+    data = cantilever(
+        100_000,
+        loads=[{"type": "moment", "end": "end", "value": [0.0, 0.0, np.pi / 2]}],
+        analysis={"load_steps": 4},
+    )
+    summary = run(parse_scene(data)).summary
+    print(summary["message"])
+    assert not summary["converged"]
+    assert "not accurate in double precision" in summary["message"]
+    assert "rod.elements" in summary["message"]
+    assert summary["rejected_steps"] == 1

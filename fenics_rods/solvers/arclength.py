@@ -243,8 +243,7 @@ class ArclengthCorrector:
         finally:
             snes.setTolerances(atol=atol, max_it=max_it)
             static.test.min_it = 0
-            correct = getattr(model, "correct_step", None)
-            snes.setLineSearchPreCheck((lambda x, y: correct(x, y)) if correct else None)
+            snes.setLineSearchPreCheck(static.precheck)
         model.set_load_factor(self._lam)
         reason = snes.getConvergedReason()
         its = snes.getIterationNumber()

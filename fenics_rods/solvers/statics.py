@@ -24,47 +24,15 @@ from fenics_rods.solvers.assembly import FormSum, SummedProblem
 from fenics_rods.solvers.convergence import ReferenceResidualTest, RoundOffFloor
 from fenics_rods.solvers.polar import PolarTangent
 from fenics_rods.solvers.records import StaticResult, StepRecord
+from fenics_rods.solvers.static_options import (
+    LU_FAILED,
+    MAX_FRAME_TURN,
+    PREFIX,
+    PTC_MAX_IT,
+    default_options,
+)
 
 log = logging.getLogger(__name__)
-
-PREFIX = "rods_statics_"
-
-
-#: The largest turn of a prescribed section frame in one load step [rad]: the rotation of a
-#: clamp's frame is a target modulo 2 pi, so Newton from the last state finds the nearest one;
-#: at 45 degrees a step is far from that ambiguity (measured: 1 rad steps, 3-5 iterations).
-MAX_FRAME_TURN = np.pi / 4
-
-#: Pseudo-transient continuation (the ``regularisation`` of StaticSolver): its iteration cap.
-PTC_MAX_IT = 200
-
-
-def default_options(comm_size: int) -> dict[str, str | int | float]:
-    """SNES/KSP options of the static solver (overridable from a scene's [solver] table)."""
-    return {
-        "snes_type": "newtonls",
-        "snes_linesearch_type": "basic",
-        "snes_rtol": 1e-10,
-        # no absolute test: a residual has the scene's units (docs/NOTES.md: a fixed atol
-        # accepted an unsolved start); RoundOffFloor accepts a start at round-off
-        "snes_atol": 0.0,
-        # Newton's error after a step of relative size 1e-9 is ~1e-18 (quadratic convergence):
-        # this step test ends the iteration at the round-off floor of the residual.
-        "snes_stol": 1e-9,
-        "snes_max_it": 30,
-        "snes_divergence_tolerance": 1e30,
-        "ksp_type": "preonly",
-        "pc_type": "lu",
-        # PETSc's own LU is the fastest on one rank (with RCM ordering: half the time of the
-        # default nested dissection on this banded matrix); it is sequential, so MUMPS in
-        # parallel.
-        "pc_factor_mat_solver_type": "petsc" if comm_size == 1 else "mumps",
-    } | (
-        # PETSc's LU's zero-pivot test is absolute, the entries' size the scene's units': only
-        # exact zeros are singular (MUMPS's threshold is relative already)
-        {"pc_factor_mat_ordering_type": "rcm", "pc_factor_zeropivot": 0.0} if comm_size == 1 else {}
-    )
-
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
 
@@ -124,9 +92,10 @@ class StaticSolver:
         if blocks is not None:  # slopes in polar coordinates (fenics_rods.solvers.polar)
             self.problem.tangent_correction = PolarTangent(blocks)
             self.problem.aside = tuple(getattr(model, "polar_aside", ()))
-        correct = getattr(model, "correct_step", None)
-        if correct is not None:  # e.g. the mixed model's gauge (an equivalent iterate)
-            self.snes.setLineSearchPreCheck(lambda x, y: correct(x, y))
+        self._correct = getattr(model, "correct_step", None)  # e.g. the mixed model's gauge
+        #: ||J y - F|| / ||F|| of the first Newton step of the last solve (the LU's accuracy)
+        self.linear_residual = 0.0
+        self.snes.setLineSearchPreCheck(self.precheck)
         self.test = ReferenceResidualTest()
         self.snes.setConvergenceTest(self.test)
         self.snes.setConvergenceHistory(length=1000, reset=True)
@@ -135,6 +104,23 @@ class StaticSolver:
         self.floor = RoundOffFloor(comm)
         self.snes.setMonitor(self._monitor)
         self._work = None
+
+    def precheck(self, x: PETSc.Vec, y: PETSc.Vec) -> bool:
+        """Before each Newton update x - y: measure, at the first, how well the LU solved
+        J y = F (one product: ||J y - F||/||F||, :data:`LU_FAILED`), then let the model change
+        the step (``correct_step``: an equivalent iterate)."""
+        if self.snes.getIterationNumber() == 0:
+            f = self.snes.getFunction()[0]
+            r = f.duplicate()
+            self.problem.A.mult(y, r)
+            r.axpy(-1.0, f)
+            fnorm = f.norm()
+            self.linear_residual = r.norm() / fnorm if fnorm > 0 else 0.0
+            r.destroy()
+        changed = False
+        if self._correct is not None:
+            changed = bool(self._correct(x, y))
+        return changed
 
     def _monitor(self, snes, its: int, fnorm: float) -> None:
         """Record ||du|| of each Newton update and, after the first, ||J||_inf of the step's
@@ -355,6 +341,17 @@ class StaticSolver:
             u.x.array[:] = saved
             u.x.scatter_forward()
             self.model.set_load_factor(lam)
+            if self.linear_residual > LU_FAILED:
+                message = (
+                    f"Newton did not converge at load factor {target:.6g} ({reason}): the LU "
+                    "solve of the tangent is not accurate in double precision (it left "
+                    f"||J du + F|| = {self.linear_residual:.2g} ||F||): the stiffness of this "
+                    "fourth-order problem has a condition number growing like the fourth "
+                    "power of the element count. Use fewer rod.elements (the elastica "
+                    "converges at 16384)."
+                )
+                log.warning(message)
+                break
             if cuts >= max_step_cuts:
                 advice = (
                     "Use more rod.elements."
