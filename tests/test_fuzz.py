@@ -179,7 +179,7 @@ def test_mutated_keys_are_refused_naming_them(data: dict, choice) -> None:
     key mutated to a wrong type, an out-of-range or non-finite number, removed where it is
     required, or an unknown key added: refused, naming the key (or its table) -- or, where
     the mutation is still valid input, parsed."""
-    parse_outcome(data)
+    before = parse_outcome(data)  # a generated scene may be refused across tables already
     path = choice.draw(st.sampled_from(paths(data)))
     action = choice.draw(st.sampled_from(["value", "unknown", "delete"]))
     if action == "unknown":
@@ -198,8 +198,12 @@ def test_mutated_keys_are_refused_naming_them(data: dict, choice) -> None:
     if err is not None:
         mutated = name_of(path)
         related = err.key.startswith(mutated) or mutated.startswith(err.key)
-        # a removed key may be required by another one (rhoA by gravity, GJ by a torque)
-        assert related or action == "delete", (err.key, mutated, str(err))
+        # a removed key may be required by another one (rhoA by gravity, GJ by a torque); a
+        # scene refused before the mutation may be refused for the same reason after it
+        # (found by the 10,000-example run: a pinned-free rod with an end torque, refused at
+        # bc before and after its torque's value was changed to -1)
+        again = before is not None and err.key == before.key
+        assert related or again or action == "delete", (err.key, mutated, str(err))
         OUTCOMES["refused" if related else "refused elsewhere"] += 1
     else:
         OUTCOMES["still valid"] += 1
