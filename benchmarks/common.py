@@ -4,6 +4,7 @@ rewrites (between ``<!-- bench:NAME:start -->`` and ``<!-- bench:NAME:end -->``)
 from __future__ import annotations
 
 import importlib.metadata
+import json
 import math
 import os
 import platform
@@ -42,6 +43,25 @@ def update_readme(text: str, marker: str, readme: Path = ROOT / "README.md") -> 
 
 
 __all__ = ["ROOT", "machine", "update_readme"]
+
+
+def publish(
+    results: dict,
+    text: str,
+    json_path: Path | None,
+    default: Path,
+    marker: str,
+    quick: bool,
+    readme: bool = True,
+) -> None:
+    """Write a benchmark's results: JSON to ``json_path`` (else ``default``, but not for a
+    quick run) and, for a full run, the table ``text`` between the README's ``marker``s."""
+    out = json_path if json_path is not None or quick else default
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(jsonable(results), indent=2) + "\n")
+    if not quick and readme:
+        update_readme(text, marker)
 
 
 def jsonable(obj):

@@ -35,7 +35,7 @@ import pyelastica_runs as pe  # noqa: E402
 import search  # noqa: E402
 from bench_statics import jit_times  # noqa: E402
 from cases import CASES, TARGETS, Case, References  # noqa: E402
-from common import jsonable, machine, update_readme  # noqa: E402
+from common import machine, publish, update_readme  # noqa: E402
 from continuum import Rod  # noqa: E402
 
 MARGIN = 0.8  # aim the extrapolated resolution at this fraction of the target
@@ -494,12 +494,8 @@ def main() -> None:
     results["benchmark_wall_s"] = time.perf_counter() - t_start
     text = markdown(results)
     print(text)
-    out = args.json if args.json is not None or quick else ROOT / "benchmarks/results/peers.json"
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(jsonable(results), indent=2) + "\n")
-    if not quick and not args.no_readme:
-        update_readme(text, "peers")
+    default = ROOT / "benchmarks/results/peers.json"
+    publish(results, text, args.json, default, "peers", quick, not args.no_readme)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ sys.path[:0] = [str(HERE), str(ROOT / "benchmarks")]
 import dynamics_runs as dr  # noqa: E402
 import pyelastica_runs as pe  # noqa: E402
 import search  # noqa: E402
-from common import jsonable, machine, update_readme  # noqa: E402
+from common import machine, publish, update_readme  # noqa: E402
 from continuum import Rod  # noqa: E402
 from dynamics_runs import T1, Pluck, Trajectory, trajectory_error  # noqa: E402
 
@@ -622,14 +622,8 @@ def main() -> None:
     print(text)
     if release is not None:
         print("\nrelease from a static deflection (fenics_rods):", json.dumps(release, indent=1))
-    out = args.json
-    if out is None and not quick:
-        out = ROOT / "benchmarks/results/peers_dynamics.json"
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(jsonable(results), indent=2) + "\n")
-    if not quick and not args.no_readme:
-        update_readme(text, "peers-dynamics")
+    default = ROOT / "benchmarks/results/peers_dynamics.json"
+    publish(results, text, args.json, default, "peers-dynamics", quick, not args.no_readme)
 
 
 if __name__ == "__main__":
