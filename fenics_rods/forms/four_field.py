@@ -107,14 +107,15 @@ def internal_forms(
 
 def discrete_gradient(
     start: Centreline,
-    end: Centreline,
     mid: Centreline,
     vary: Callable[[Expr], Expr],
+    increment: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
     quadrature: Quadrature,
-) -> ufl.Form:
-    """A symmetric discrete gradient of :func:`stored_energy` between two states.
+) -> tuple[ufl.Form, ufl.Form]:
+    """A symmetric discrete gradient of :func:`stored_energy` between two states, and its
+    derivative in the midpoint unknowns: (residual, Jacobian) of the energy step's stored part.
 
     The bending density is EI/2 |K|^2 = EI/2 p/a^2 with a = r'.r' (quadratic) and p = X.X,
     X = r' x r'' (bilinear), the axial one EA/2 (sqrt(a) - 1)^2, the torsion one quadratic in
@@ -138,17 +139,16 @@ def discrete_gradient(
     components over 24 vertices, and the next iterate was 1e16 off, in 5 to 6 of 20 steps; at
     4096 elements from the second step on, at every step cut. X = r' x (r'' + w' r') does not
     see w' r', so in (a, p) the stretch's stiffness is of order EI |K|^2 e instead of EI e/h^2.
+
+    The end state is u_1 = 2 u_m - u_0 (``mid`` is the centreline of u_m, ``start`` of u_0).
+    As in :func:`internal_forms`, the form is written pointwise: its integrand is
+    G(z_m; z_0) . z[v] with z = (r', r'') affine in the unknowns, and its Jacobian
+    z[v] . dG/dz_m z[du] is taken by ``ufl.diff`` in the six numbers z_m. The same functional
+    as differentiating the form through the Hermite interpolation (which made the Jacobian's
+    kernel assemble 11 times slower than the residual's: 3.3 against 0.29 ms at 256 elements).
     """
     dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
     jac = mid.jacobian
-    a0, x0 = kinematics.bending_invariants(start.r_s, start.r_ss)
-    a1, x1 = kinematics.bending_invariants(end.r_s, end.r_ss)
-    a_m, x_m = kinematics.bending_invariants(mid.r_s, mid.r_ss)
-    # the invariants' discrete gradients, exact on the increment (module docstring of
-    # fenics_rods.forms.discrete_gradient): the midpoint derivative of the quadratic a, and
-    # (X0 + X1).DX(u_mid) of p = X.X
-    da, dp = vary(a_m), ufl.dot(x0 + x1, vary(x_m))
-
     EI, EA = section.EI, section.EA
 
     def bending(k: int, args: list[Expr], new: Expr) -> Expr:
@@ -162,15 +162,37 @@ def discrete_gradient(
         # W = EA/2 (sqrt(a) - 1)^2: [W(a1) - W(a0)]/(a1 - a0) = EA/2 (1 - 2/(sqrt a0 + sqrt a1))
         return 0.5 * EA * (1 - 2 / (ufl.sqrt(args[0]) + ufl.sqrt(new)))
 
+    def split(z: Expr) -> tuple[Expr, Expr]:
+        return ufl.as_vector([z[i] for i in range(3)]), ufl.as_vector([z[3 + i] for i in range(3)])
+
+    z0 = ufl.as_vector([start.r_s[i] for i in range(3)] + [start.r_ss[i] for i in range(3)])
+    z = ufl.as_vector([mid.r_s[i] for i in range(3)] + [mid.r_ss[i] for i in range(3)])
+    zm = ufl.variable(z)
+    a0, x0 = kinematics.bending_invariants(*split(z0))
+    a1, x1 = kinematics.bending_invariants(*split(2 * zm - z0))
+    a_m, x_m = kinematics.bending_invariants(*split(zm))
+    # the invariants' discrete gradients, exact on the increment (module docstring of
+    # fenics_rods.forms.discrete_gradient): the midpoint derivative of the quadratic a, and
+    # (X0 + X1).DX(u_mid) of p = X.X
+    da, dp = ufl.diff(a_m, zm), ufl.dot(x0 + x1, ufl.diff(x_m, zm))
     q_a, q_p = dg.symmetric_quotients(bending, [a0, ufl.dot(x0, x0)], [a1, ufl.dot(x1, x1)])
-    form = (q_a * da + q_p * dp) * jac * dx
-    if mid.psi_s is not None:
-        form = form + section.GJ * mid.psi_s * vary(mid.psi_s) * jac * dx
     (q_axial,) = dg.symmetric_quotients(axial, [a0], [a1])
-    axial_work = q_axial * da * jac
+    g_bend, g_axial = q_a * da + q_p * dp, q_axial * da
+    h_bend, h_axial = ufl.diff(g_bend, zm), ufl.diff(g_axial, zm)
+    z_v, z_du = vary(z), increment(z)
+    form = ufl.dot(g_bend, z_v) * jac * dx
+    tangent = ufl.dot(z_v, h_bend * z_du) * jac * dx
+    if mid.psi_s is not None:
+        # the torsion energy is quadratic: its midpoint derivative is exact
+        form = form + section.GJ * mid.psi_s * vary(mid.psi_s) * jac * dx
+        tangent = tangent + section.GJ * increment(mid.psi_s) * vary(mid.psi_s) * jac * dx
+    axial_work = ufl.dot(g_axial, z_v) * jac
+    axial_tangent = ufl.dot(z_v, h_axial * z_du) * jac
     if quadrature.axial == "full":
-        return form + axial_work * dx
+        return form + axial_work * dx, tangent + axial_tangent * dx
     dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
     h = mid.cell_length
     beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
-    return form + beta * axial_work * dx + (1 - beta) * axial_work * dx2
+    form = form + beta * axial_work * dx + (1 - beta) * axial_work * dx2
+    tangent = tangent + beta * axial_tangent * dx + (1 - beta) * axial_tangent * dx2
+    return form, tangent

@@ -214,25 +214,27 @@ class FourFieldModel(RodModel):
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         end = 2 * self.u - start
         z = 4 * (self.u - start) / dt**2 - 2 * velocity / dt
-        dgrad = four_field.discrete_gradient(
+        dgrad, dgrad_tangent = four_field.discrete_gradient(
             self.line_of(start),
-            self.line_of(end),
             self.line,
             lambda e: ufl.derivative(e, self.u, v),
+            lambda e: ufl.derivative(e, self.u, du),
             self.section,
             self.rod.mesh,
             self.quadrature,
         )
-        step = self.inertia_form(z, v, inertia) + dgrad
+        motion = self.inertia_form(z, v, inertia)
         if damping is not None:
             # at the midpoint, with v_mid = (v_0 + v_1)/2 = 2 (u_m - u_0)/dt: the step then
             # dissipates exactly the damping work, D(v_mid, v_mid) dt >= 0
             rate = [(2 / dt, self.u), (-2 / dt, start)]
-            step = step + self.damping_work(rate, v, inertia, damping)
+            motion = motion + self.damping_work(rate, v, inertia, damping)
         moments = any(spec.type == "moment" for spec in self.load_specs)
         external = self.external_work_form(v, (start, end)) if moments else self.external_work
-        residuals = [step, -external]
-        return residuals, [ufl.derivative(form, self.u, du) for form in residuals]
+        residuals = [dgrad + motion, -external]
+        # the stored part's Jacobian by pointwise derivatives (four_field.discrete_gradient)
+        tangent = dgrad_tangent + ufl.derivative(motion, self.u, du)
+        return residuals, [tangent, ufl.derivative(-external, self.u, du)]
 
     # -- results -----------------------------------------------------------------------
     def mode_expressions(self, mode: fem.Function) -> dict[str, ufl.core.expr.Expr]:
