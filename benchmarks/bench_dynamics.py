@@ -9,7 +9,7 @@ and the table between the README's ``bench:dynamics`` markers:
 - the same versus dt (T1/10 .. T1/80) at 256 elements;
 - the cost of each effect (translational, rotary, rotary+spin, full, Rayleigh damping) at 256
   elements ("energy" takes the rotary inertia by the slope's rate; "full", the canonical kinetic
-  energy, is the mixed model's).
+  energy, is the director model's with "energy" and the mixed model's with "alpha").
 """
 
 from __future__ import annotations
@@ -88,6 +88,7 @@ def main() -> None:
             ("energy", "rotary"),
             ("alpha", "translational"),
             ("alpha", "rotary"),
+            ("energy", "full"),
             ("alpha", "full"),
         ):
             if inertia == "full" and elements > 1024:
@@ -113,6 +114,7 @@ def main() -> None:
         ("alpha", "rotary", None),
         ("alpha", "rotary+spin", None),
         ("alpha", "rotary+spin", rayleigh),
+        ("energy", "full", None),
         ("alpha", "full", None),
     ):
         row = summary(
@@ -165,8 +167,9 @@ def main() -> None:
         "",
         f"Cost of each effect (256 elements, dt = T1/20; damping a_M = {rayleigh['mass']}, "
         f"a_K = {rayleigh['stiffness']}; rotary+spin switches torsion on: a twist field; full "
-        "is the canonical kinetic energy, on the mixed model; the energy step takes the rotary "
-        "inertia by the slope's rate):",
+        "is the canonical kinetic energy, by the energy step on the director model and by "
+        "alpha on the mixed model; the energy step takes the rotary inertia by the slope's "
+        "rate):",
         "",
         "| integrator | effects | ms / step | Newton its / step |",
         "|---|---|---:|---:|",

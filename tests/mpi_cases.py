@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 from mpi4py import MPI
-from scenes import cantilever  # imports fenics_rods, which loads the wheel's MPI first
+from scenes import cantilever, spaghetti  # imports fenics_rods, which loads the wheel's MPI first
 
 from fenics_rods.io import gather_centreline
 from fenics_rods.runner import build_model, run
@@ -258,6 +258,11 @@ CASES["spinning_canonical"] = (
     },
     "alternate",
 )
+
+
+# the energy-momentum step of the canonical kinetic energy (director model): Simo and Vu-Quoc's
+# flying spaghetti under its hat-shaped end force and dead moment, 100 steps
+CASES["spaghetti_directors"] = (spaghetti(8, 0.05, 5.0), "alternate")
 
 
 # the cantilever column followed by pseudo-arclength continuation through its bifurcation

@@ -66,6 +66,32 @@ def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     )
 
 
+def spaghetti(elements: int, dt: float, t_end: float, **analysis) -> dict:
+    """Simo and Vu-Quoc's 3D flying spaghetti (1988): a free rod L = 10, EA = GA = 1e4,
+    EI = GJ = 500, rho A = 1, rho J = (20, 10, 10), under F = (20, 0, 0) f(t) and a dead
+    M = (0, 200, 100) f(t) at one end, f the hat 0 -> 1 -> 0 on [0, 5]; the canonical kinetic
+    energy; ``analysis`` entries added to the dynamic analysis."""
+    hat = [[0.0, 0.0], [2.5, 1.0], [5.0, 0.0]]
+    return {
+        "rod": {
+            "length": 10.0,
+            "elements": elements,
+            "origin": [6.0, 0.0, 0.0],
+            "direction": [-0.6, 0.0, 0.8],
+            "stiffness": {"EA": 1e4, "EI": 500.0, "GJ": 500.0},
+            "inertia": {"rhoA": 1.0, "i_perp": 10.0, "i3": 20.0},
+        },
+        "bc": [],
+        "load": [
+            {"type": "force", "end": "start", "value": [20.0, 0.0, 0.0], "time_factor": hat},
+            {"type": "moment", "end": "start", "value": [0.0, 200.0, 100.0], "time_factor": hat},
+        ],
+        "effects": {"inertia": "full"},
+        "analysis": {"type": "dynamic", "t_end": t_end, "dt": dt} | analysis,
+        "output": {"png": False, "xdmf": False},
+    }
+
+
 def run_cli_scene(
     text: str, folder: Path, out_name: str = "out", env: dict | None = None
 ) -> tuple[subprocess.CompletedProcess[str], dict]:

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from scenes import cantilever
+from scenes import cantilever, spaghetti
 
 from fenics_rods.errors import SceneError
 from fenics_rods.models.description import describe_scene
@@ -71,8 +71,9 @@ def axes(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
 
 def test_full_inertia_is_the_mixed_model_and_is_reported():
     """ "full" needs the section rotation: the mixed principle and generalised-alpha are
-    chosen, the kinetic energy is named; the spin inertia defaults to i_par, else i1 + i2,
-    else 2 i_perp; the four-field principle and the energy step are refused with the key."""
+    chosen (rho_inf given), the kinetic energy is named; the spin inertia defaults to i_par,
+    else i1 + i2, else 2 i_perp; the four-field principle is refused with the key, the energy
+    step takes the director model."""
     data = spinning_rod("auto", "full", 0.01, 0.1)
     del data["analysis"]["integrator"]
     scene = parse_scene(data)
@@ -85,15 +86,22 @@ def test_full_inertia_is_the_mixed_model_and_is_reported():
     assert parse_scene(data).rod.spin_inertia == pytest.approx(0.05)
     data["rod"]["inertia"] |= {"i3": 0.07}
     assert parse_scene(data).rod.spin_inertia == pytest.approx(0.07)
-    for key, value, refused in (
-        ("principle", "four-field", "effects.inertia"),
-        ("integrator", "energy", "analysis.integrator"),
-    ):
-        bad = spinning_rod("auto", "full", 0.01, 0.1)
-        bad["analysis"][key] = value
-        with pytest.raises(SceneError) as err:
-            parse_scene(bad)
-        assert err.value.key == refused, err.value
+    bad = spinning_rod("auto", "full", 0.01, 0.1)
+    bad["analysis"]["principle"] = "four-field"
+    with pytest.raises(SceneError) as err:
+        parse_scene(bad)
+    assert err.value.key == "effects.inertia", err.value
+    # the energy step takes the director model of the canonical principle
+    # (tests/test_director_dynamics.py); its kinetic energy needs "full"
+    energy = spinning_rod("auto", "full", 0.01, 0.1)
+    energy["analysis"]["integrator"] = "energy"
+    assert describe_scene(parse_scene(energy))["principle"] == "canonical"
+    energy["effects"]["inertia"] = "rotary"
+    energy["rod"]["stiffness"] |= {"EI1": 1e4, "EI2": 2e4}  # a mixed scene
+    del energy["rod"]["stiffness"]["EI"]
+    with pytest.raises(SceneError) as err:
+        parse_scene(energy)
+    assert err.value.key == "effects.inertia", err.value
 
 
 def test_torsional_frequencies_of_the_canonical_spin():
@@ -168,25 +176,7 @@ def test_flying_spaghetti_takes_the_impulse():
     momentum is the impulse (50, 0, 0) (to 1e-4; generalised-alpha is not momentum-exact:
     measured 7e-6 at 16 elements and dt = 0.05), the rod tumbles (its angular momentum is
     not small), and the balance holds the dead moment's work, summed over the steps."""
-    hat = [[0.0, 0.0], [2.5, 1.0], [5.0, 0.0]]
-    data = {
-        "rod": {
-            "length": 10.0,
-            "elements": 16,
-            "origin": [6.0, 0.0, 0.0],
-            "direction": [-0.6, 0.0, 0.8],
-            "stiffness": {"EA": 1e4, "EI": 500.0, "GJ": 500.0},
-            "inertia": {"rhoA": 1.0, "i_perp": 10.0, "i3": 20.0},
-        },
-        "bc": [],
-        "load": [
-            {"type": "force", "end": "start", "value": [20.0, 0.0, 0.0], "time_factor": hat},
-            {"type": "moment", "end": "start", "value": [0.0, 200.0, 100.0], "time_factor": hat},
-        ],
-        "effects": {"inertia": "full"},
-        "analysis": {"type": "dynamic", "t_end": 7.0, "dt": 0.05, "rho_inf": 0.8},
-        "output": {"png": False, "xdmf": False},
-    }
+    data = spaghetti(16, 0.05, 7.0, integrator="alpha", rho_inf=0.8)
     result = run(parse_scene(data))
     assert result.converged, result.summary["message"]
     after = [r for r in result.history if r["t"] >= 5.0 - 1e-9]

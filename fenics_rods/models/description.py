@@ -71,6 +71,29 @@ def mixed(elements: int, closed: bool = False) -> dict:
     }
 
 
+CANONICAL_FIELDS = [
+    "r (cubic Hermite in arc length: nodal r and r' in P1)",
+    "section directors d1, d2 (P1 vectors; d3 = r'/|r'|)",
+    "multipliers of d1.d1 = d2.d2 = 1, d1.d2 = 0 and Kirchhoff's d1.r' = d2.r' = 0 at each "
+    "vertex (P1, vertex rule; those of r' are the shear force eta)",
+]
+
+
+def canonical(elements: int) -> dict:
+    """Fields, DOFs and notes of the canonical principle's director model."""
+    layout = Layout(3, with_psi=False, with_frame=True, directors=True)
+    return {
+        "principle": "canonical",
+        "fields": list(CANONICAL_FIELDS),
+        "dofs": (elements + 1) * layout.block_size,
+        "planar": False,
+        "notes": [
+            "the canonical constrained principle (Section 4) with director unknowns, for the "
+            "energy-momentum step of the canonical kinetic energy (a constant section mass)"
+        ],
+    }
+
+
 def describe_kinetic_energy(
     inertia: str | None, principle: str, integrator: str | None = None
 ) -> str | None:
@@ -88,6 +111,14 @@ def describe_kinetic_energy(
         )
     if inertia == "translational":
         return "1/2 A_rho |r_dot|^2: no rotary inertia"
+    if inertia == "full" and integrator == "energy":
+        return (
+            "the canonical principle's kinetic energy (Section 4, eq-kirchhoff-t): 1/2 A_rho "
+            "|r_dot|^2 + 1/2 w . i_rho w with the section's spin about the director, as "
+            "1/2 (rho I2 |d1_dot|^2 + rho I1 |d2_dot|^2) in the director model's d1, d2 (a "
+            "plane section, rho I3 = rho (I1 + I2)): a constant mass, integrated by the "
+            "energy-momentum step"
+        )
     if inertia == "full":
         return (
             "the canonical principle's kinetic energy (Section 4, eq-kirchhoff-t): 1/2 A_rho "
@@ -114,7 +145,13 @@ def describe_scene(scene) -> dict:
     """The model a scene asks for (for `fenics-rods check`; the solved model's describe()
     gives the same with its actual DOF count)."""
     closed = scene.rod.shape.kind == "ring"
-    if scene.principle == "mixed":
+    if (
+        scene.principle == "mixed"
+        and scene.analysis.type == "dynamic"
+        and (scene.analysis.integrator == "energy")
+    ):  # fenics_rods.scene.principle.uses_directors
+        base = canonical(scene.rod.elements)
+    elif scene.principle == "mixed":
         base = mixed(scene.rod.elements, closed)
     else:
         moment = any(ld.type == "moment" for ld in scene.loads + scene.initial.loads)
@@ -163,4 +200,11 @@ def stability(scene) -> str:
     return f"computed for {what}: negative eigenvalues of the tangent stiffness (inertia){found}"
 
 
-__all__ = ["describe_kinetic_energy", "describe_scene", "four_field", "mixed", "stability"]
+__all__ = [
+    "canonical",
+    "describe_kinetic_energy",
+    "describe_scene",
+    "four_field",
+    "mixed",
+    "stability",
+]

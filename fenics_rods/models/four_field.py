@@ -208,12 +208,14 @@ class FourFieldModel(RodModel):
         planar dead moment M_n (theta_1 - theta_0) (its discrete gradient, external_work_form).
         Needs a constant mass: inertia "translational" (psi, if a field, is massless), or the
         rotary inertia by the slope's rate (``inertia.slope_rate``, forms.kinetic) with the
-        spin regularisation's 1/2 i_par psi_dot^2; the constant mass and the discrete gradient
-        in rotation invariants also keep the linear and angular momentum of a free rod.
+        spin regularisation's 1/2 i_par psi_dot^2; the constant mass and the translation
+        invariance keep the linear momentum of a free rod exactly, the angular momentum only
+        to O(dt^2) (the increment of p = |r' x r''|^2 is exact but not rotation-equivariant:
+        measured 2.5e-6 and 6.1e-7 at dt and dt/2 on a strongly bent free rod; README, "Time
+        integration").
         """
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
-        end = 2 * self.u - start
-        z = 4 * (self.u - start) / dt**2 - 2 * velocity / dt
+        end, z = self.midpoint_step(start, velocity, dt)
         dgrad, dgrad_tangent = four_field.discrete_gradient(
             self.line_of(start),
             self.line,

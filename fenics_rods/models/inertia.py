@@ -87,6 +87,14 @@ class InertiaForms:
             form = form + inertia.i_par * line_z.psi * line_v.psi
         return form * self.line.jacobian * self.mass_dx()
 
+    def midpoint_step(
+        self, start: fem.Function, velocity: fem.Function, dt: fem.Constant
+    ) -> tuple[Expr, Expr]:
+        """(u_1, z) of an energy step whose unknown self.u is the midpoint state u_m:
+        u_1 = 2 u_m - u_0 and z = 4 (u_m - u_0)/dt^2 - 2 v_0/dt = (v_1 - v_0)/dt with
+        v_1 = 4 (u_m - u_0)/dt - v_0 (the midpoint rule), so that M z is the step's inertia."""
+        return 2 * self.u - start, 4 * (self.u - start) / dt**2 - 2 * velocity / dt
+
     def damping_work(
         self,
         rate: list[tuple[Expr, fem.Function]],

@@ -13,9 +13,11 @@ from fenics_rods.meshes.curves import Arc, Curve, Helix, Ring, StraightCentrelin
 from fenics_rods.meshes.files import read_curve
 from fenics_rods.meshes.interval import Orientation, RodMesh, create_rod_mesh
 from fenics_rods.models.base import RodModel
+from fenics_rods.models.directors import DirectorModel
 from fenics_rods.models.four_field import FourFieldModel
 from fenics_rods.models.mixed import MixedModel
 from fenics_rods.scene import Scene
+from fenics_rods.scene.principle import uses_directors
 from fenics_rods.solvers.statics import StaticSolver
 
 #: pseudo-transient continuation of a rod that may rotate about a pin: the regularisation
@@ -83,15 +85,13 @@ def build_model(
     load_list = list(scene.loads if loads is None else loads)
     if scene.principle == "mixed":
         assert stiff.GJ is not None  # the scene checks
+        EI2 = stiff.EI if stiff.EI2 is None else stiff.EI2
+        section = (mesh, stiff.EA, stiff.EI, EI2, stiff.GJ, list(scene.bcs), load_list, quad)
+        if uses_directors(scene.principle, scene.analysis):
+            # straight rods only (the scene checks): the curve carries the orientation
+            return DirectorModel(*section, mass_per_length=rod.rhoA)
         return MixedModel(
-            mesh,
-            stiff.EA,
-            stiff.EI,
-            stiff.EI if stiff.EI2 is None else stiff.EI2,
-            stiff.GJ,
-            list(scene.bcs),
-            load_list,
-            quad,
+            *section,
             mass_per_length=rod.rhoA,
             # a straight curve carries the orientation itself; a shaped one is turned to it
             axis=None

@@ -148,10 +148,10 @@ def initial_state(
 
 def rigid_rotation_rate(model: RodModel, omega: np.ndarray, center) -> np.ndarray:
     """The nodal velocity of a rigid rotation at rate omega about ``center``: every nodal
-    vector turns, rho' = Q^T (omega x (r - c)), q' = T^T (omega x T q), a' = omega x a
-    (the mixed model's sections turn with omega, spin omega.d included; its twist rate k
-    does not change). The four-field twist psi is measured from a transported frame: its rate
-    is set to the spin omega.d, the rate the spin regularisation eq-ti-kinetic-reg takes."""
+    vector turns, rho' = Q^T (omega x (r - c)), q' = T^T (omega x T q), a' = omega x a and
+    the director model's d2' = omega x d2 (sections turn with omega, spin included; the
+    twist rate k and multipliers do not change). The four-field twist psi is measured from a
+    transported frame: its rate is the spin omega.d, as eq-ti-kinetic-reg takes it."""
     lay = model.layout
     u = model.u.x.array.reshape(-1, lay.block_size)
     out = np.zeros_like(u)
@@ -160,8 +160,8 @@ def rigid_rotation_rate(model: RodModel, omega: np.ndarray, center) -> np.ndarra
     out[:, lay.rho] = np.cross(omega, r - np.asarray(center)) @ Q
     basis = model.basis.x.array.reshape(-1, 3, 3)[:, :, : lay.dim]
     out[:, lay.q] = np.einsum("nji,nj->ni", basis, np.cross(omega, model.slopes_of(u)))
-    if lay.with_frame:
-        out[:, lay.a] = np.cross(omega, u[:, lay.a])
+    for frame in lay.frame_vectors:
+        out[:, frame] = np.cross(omega, u[:, frame])
     if lay.with_psi:
         slope = model.slopes_of(u)
         out[:, lay.psi] = slope @ omega / np.linalg.norm(slope, axis=1)
@@ -223,7 +223,7 @@ def run_dynamic(
             residual,
             jacobian,
             model.bcs,
-            scene.petsc_options,
+            model.solver_defaults | scene.petsc_options,
             prescribe=model.prescribe if model.shaken else None,
             jit_options=model.jit_options,
         )

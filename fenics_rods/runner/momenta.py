@@ -2,11 +2,11 @@
 (the kinetic energy's derivative in the nodal velocity).
 
 Every nodal vector of the discrete rod turns with a rigid rotation (positions r, slopes r',
-and the mixed model's axis carriers a), and the kinetic energies are invariant under it, so
-the discrete momenta conjugate to those rotations and translations are
-P = sum_v p_r and L = sum_v (r x p_r + r' x p_r' + a x p_a) (+ p_psi d, the spin of the
-four-field model's twist), about the origin. For a free rod they are what a momentum-
-conserving time step keeps.
+the mixed model's axis carriers a, the director model's d1 = a and d2), and the kinetic
+energies are invariant under it, so the discrete momenta conjugate to those rotations and
+translations are P = sum_v p_r and L = sum_v (r x p_r + r' x p_r' + a x p_a + d2 x p_d2)
+(+ p_psi d, the spin of the four-field model's twist), about the origin. For a free rod they
+are what a momentum-conserving time step keeps.
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ class Momenta:
         p_r = p[:, lay.rho] @ Q.T
         slope, p_slope = model.slopes_of(u), model.slopes_of(p)
         angular = np.cross(r, p_r) + np.cross(slope, p_slope)
-        if lay.with_frame:
-            angular += np.cross(u[:, lay.a], p[:, lay.a])
+        for frame in lay.frame_vectors:
+            angular += np.cross(u[:, frame], p[:, frame])
         if lay.with_psi:  # the twist's spin about the tangent
             d = slope / np.linalg.norm(slope, axis=1)[:, None]
             angular += p[:, lay.psi][:, None] * d

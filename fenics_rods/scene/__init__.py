@@ -26,7 +26,7 @@ from fenics_rods.scene.checks import (
 from fenics_rods.scene.derived import resolve_inertia, resolve_plane_normal
 from fenics_rods.scene.load_table import parse_loads
 from fenics_rods.scene.motion import check_motion
-from fenics_rods.scene.principle import choose_principle
+from fenics_rods.scene.principle import canonical_obstacle, choose_principle, uses_directors
 from fenics_rods.scene.problem import Scene
 from fenics_rods.scene.reference import check_reference, parse_reference
 from fenics_rods.scene.rod_table import parse_rod
@@ -194,13 +194,25 @@ def parse_scene(data: Mapping[str, Any], source: str = "<dict>") -> Scene:
         raise SceneError("initial", 'is used only with analysis.type = "dynamic"')
     raw_analysis = data.get("analysis", {})
     if analysis.type == "dynamic" and "integrator" not in raw_analysis:
-        # generalised-alpha is the mixed model's integrator: the default follows the principle
+        # the default follows the principle: the energy-momentum step for the four-field
+        # model and, with the canonical kinetic energy, for the director model (conservative
+        # scenes it takes, rho_inf not given); generalised-alpha for the rest of the mixed
         probe = dataclasses.replace(analysis, integrator="alpha")
-        if choose_principle(rod, bcs, every_load, effects, probe)[0] == "mixed":
+        if choose_principle(rod, bcs, every_load, effects, probe)[0] == "mixed" and (
+            "rho_inf" in raw_analysis
+            or initial.mode is not None
+            or canonical_obstacle(rod, bcs, every_load, effects) is not None
+        ):
             analysis = probe
     principle, principle_reason = choose_principle(
         rod, bcs, every_load, effects, analysis, imperfection is not None
     )
+    if uses_directors(principle, analysis) and initial.mode is not None:
+        raise SceneError(
+            "initial.mode",
+            'the director model (integrator = "energy" with the canonical kinetic energy) '
+            'has no modal solve: its tangent is a saddle point (use integrator = "alpha")',
+        )
     torsion = check_torsion(rod, bcs, every_load, effects) or principle == "mixed"
     inertia = resolve_inertia(rod, effects, analysis, principle, torsion)
     if not free_modal(rod, bcs, every_load, analysis, torsion):

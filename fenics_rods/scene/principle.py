@@ -118,12 +118,63 @@ def choose_principle(
             "moments: (r, psi) decouple from the section rotation (paper, end of Section 6)"
         )
     reason = demand[1] if demand is not None else 'analysis.principle = "mixed"'
-    _check_mixed(rod, loads, effects, analysis, reason)
+    _check_mixed(rod, bcs, loads, effects, analysis, reason)
     return "mixed", reason
 
 
+def uses_directors(principle: str, analysis: Analysis) -> bool:
+    """Whether a scene of the section-rotation principle is solved with the director model
+    of the canonical principle (fenics_rods.models.directors): its dynamics by the
+    energy-momentum step, whose canonical kinetic energy needs a constant section mass."""
+    return principle == "mixed" and analysis.type == "dynamic" and analysis.integrator == "energy"
+
+
+def canonical_obstacle(
+    rod: Rod, bcs: Sequence[BC], loads: Sequence[Load], effects: Effects
+) -> tuple[str, str] | None:
+    """(key, reason) of the first input the director model (the energy-momentum step of the
+    canonical kinetic energy) does not take, or None."""
+    if effects.inertia != "full":
+        return "effects.inertia", (
+            'must be "full" (the canonical kinetic energy, Section 4): the energy-momentum '
+            "step of a section rotation integrates the section's whole rotational inertia"
+        )
+    if rod.shape.kind != "straight":
+        return "rod.shape", "the director model takes a straight stress-free rod"
+    i1 = rod.i1 if rod.i1 is not None else rod.i_perp
+    i2 = rod.i2 if rod.i1 is not None else rod.i_perp
+    spin = rod.spin_inertia
+    if i1 is None or spin is None or abs(spin - (i1 + i2)) > 1e-12 * spin:
+        return "rod.inertia.i3", (
+            f"must equal i1 + i2 (here {spin} against {i1} + {i2}): the director model's "
+            "section is a plane section, rho I3 = rho (I1 + I2)"
+        )
+    if effects.damping is not None:
+        return "effects.damping", "the director model's energy-momentum step is undamped"
+    for k, bc in enumerate(bcs):
+        for name in ("direction", "twist", "rotation"):
+            if getattr(bc, name) is not None:
+                return f"bc[{k}].{name}", "the director model's clamps hold their frame fixed"
+        if bc.slide:
+            return f"bc[{k}].slide", "the director model's clamps do not slide"
+    for k, load in enumerate(loads):
+        if load.type in ("torque", "distributed_torque"):
+            return f"load[{k}].type", (
+                f'"{load.type}" is conjugate to the four-field twist psi, which the director '
+                'model does not have: give a dead "moment" about the axis'
+            )
+        if load.type == "moment" and load.follower:
+            return f"load[{k}].follower", "the director model's moments are dead loads"
+    return None
+
+
 def _check_mixed(
-    rod: Rod, loads: Sequence[Load], effects: Effects, analysis: Analysis, reason: str
+    rod: Rod,
+    bcs: Sequence[BC],
+    loads: Sequence[Load],
+    effects: Effects,
+    analysis: Analysis,
+    reason: str,
 ) -> None:
     """What the mixed model needs and does not support yet."""
     why = f"the scene is solved with the mixed principle ({reason})"
@@ -144,8 +195,12 @@ def _check_mixed(
             f'"rotary+spin" is not available: {why}, which leaves out the spin of the section '
             'about its director (paper, Section 6): use "rotary" or "translational"',
         )
-    if analysis.type == "dynamic" and analysis.integrator == "energy":
-        raise SceneError(
-            "analysis.integrator",
-            f'"energy" is written for the four-field energy; {why}: use "alpha"',
-        )
+    if uses_directors("mixed", analysis):
+        obstacle = canonical_obstacle(rod, bcs, loads, effects)
+        if obstacle is not None:
+            key, what = obstacle
+            raise SceneError(
+                key,
+                f'{what}; {why}, and integrator = "energy" takes the director model of the '
+                'canonical principle (or use integrator = "alpha")',
+            )
