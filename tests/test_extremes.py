@@ -92,3 +92,16 @@ def test_a_mesh_too_fine_for_double_precision_says_so() -> None:
     assert "not accurate in double precision" in summary["message"]
     assert "rod.elements" in summary["message"]
     assert summary["rejected_steps"] == 1
+
+
+def test_a_load_path_that_only_crawls_ends() -> None:
+    """The elastica P L^2/EI = 10 on one element in one load step converges only in ever
+    smaller steps past lambda = 0.57 (each success at 26-28 Newton iterations, so the step
+    never grows back): it went on for over ten minutes in steps of 2^-15. The step is not cut
+    below 2^-max_step_cuts of the nominal one: the path ends, not converged, saying so."""
+    data = cantilever(1, loads=[{"type": "force", "end": "end", "value": [0.0, 10.0, 0.0]}])
+    result = run(parse_scene(data | {"analysis": {"load_steps": 1}}))
+    assert not result.converged
+    message = result.summary["message"]
+    assert "did not converge" in message and "2^-10 of the nominal" in message, message
+    assert result.summary["newton_iterations"] < 2000

@@ -263,9 +263,10 @@ class StaticSolver:
         """Follow the load factor from 0 to 1 in ``load_steps`` equal steps.
 
         Each step starts from the secant predictor u_k + (dlam_new/dlam_old)(u_k - u_{k-1}).
-        A step that does not converge is halved (at most ``max_step_cuts`` times in a row)
-        from the last converged state, and the step grows back (doubling, up to the nominal
-        1/load_steps) after steps that converge easily. Only converged states are recorded.
+        A step that does not converge is halved (at most ``max_step_cuts`` times in a row, and
+        never below 2^-max_step_cuts of the nominal step) from the last converged state, and
+        the step grows back (doubling, up to the nominal 1/load_steps) after steps that
+        converge easily. Only converged states are recorded.
         ``on_step`` sees each accepted step; when it returns True the path ends there (not
         converged: a stop asked for from outside, fenics_rods.stop).
         """
@@ -352,7 +353,12 @@ class StaticSolver:
                 )
                 log.warning(message)
                 break
-            if cuts >= max_step_cuts:
+            # a path whose steps only converge once cut many times in all (not in a row: each
+            # success resets the count, and hard steps do not grow back) crawls: measured, the
+            # elastica P L^2/EI = 10 on one element went on for over ten minutes in steps of
+            # 2^-15, so the step is not cut below 2^-max_step_cuts of the nominal one either
+            smallest = dlam <= nominal * 0.5**max_step_cuts
+            if cuts >= max_step_cuts or smallest:
                 advice = (
                     "Use more rod.elements."
                     if "does not resolve" in reason
@@ -360,9 +366,12 @@ class StaticSolver:
                     "past a limit point the load cannot rise (analysis.type = "
                     '"continuation" follows the path through it).'
                 )
+                shrunk = (
+                    f" (the step down to 2^-{max_step_cuts} of the nominal)" if smallest else ""
+                )
                 message = (
                     f"Newton did not converge at load factor {target:.6g} ({reason}) after "
-                    f"{cuts} step cuts; last converged load factor {lam:.6g}. {advice}"
+                    f"{cuts} step cuts{shrunk}; last converged load factor {lam:.6g}. {advice}"
                 )
                 log.warning(message)
                 break
