@@ -356,6 +356,34 @@ def test_torque_work_is_in_the_energy_balance():
     assert np.abs(np.diff(twist, 2)).max() < 0.5 * static
 
 
+def test_torque_case_balances_with_the_energy_step():
+    """Issue 13's torque case with the energy step: a clamped rod with the spin inertia
+    released from its reference under an end torque T = 0.5 and a dead tip force (16
+    elements, dt = 0.01): the balance with the torque's potential T psi(L) holds to 1e-8 of
+    the largest energy (measured 4e-15) and psi moves smoothly (its second differences stay
+    below 2 T L/GJ, measured 0.61 = (omega_1 dt)^2 x amplitude; a flip between 0 and 2 psi*
+    from step to step would be 4 T L/GJ)."""
+    data = cantilever(
+        16,
+        GJ=0.7,
+        rod={"inertia": {"rhoA": 1.0, "i_perp": 1e-4, "i_par": 2e-4}},
+        loads=[
+            {"type": "torque", "end": "end", "value": 0.5},
+            {"type": "force", "end": "end", "value": [0.0, 0.3, 0.2]},
+        ],
+        effects={"inertia": "rotary+spin"},
+        analysis={"type": "dynamic", "t_end": 1.0, "dt": 0.01},
+    )
+    summary, rows = history(data)
+    total = np.array([r["total"] for r in rows])
+    largest = max(max(abs(r["kinetic"]), abs(r["potential"]), abs(r["work"])) for r in rows)
+    assert np.abs(total - total[0]).max() < 1e-8 * largest
+    twist = np.array([r["tip_twist"] for r in rows])
+    static = 0.5 / 0.7
+    assert twist.max() > 1.5 * static
+    assert np.abs(np.diff(twist, 2)).max() < 2 * static
+
+
 def test_time_dependent_loads_do_their_work():
     """A hat-shaped tip force and a ramped distributed force (time_factor, piecewise linear):
     the energy step's balance E - W holds to 1e-10 of the largest energy with W summed over
