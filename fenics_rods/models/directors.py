@@ -151,14 +151,7 @@ class DirectorModel(RodModel):
         1/2 sum_i d_i x delta d_i (forms.directors.virtual_rotation). In the energy step the
         unknown is the midpoint state, so this is the moment's midpoint work."""
         work = super().external_work_form(v)
-        frame = self.nodal_frame(self.u)
-        s = self.line.r_s_nodal
-        deltas = (
-            self._vec(v, self.layout.a),
-            self._vec(v, self.layout.d2),
-            forms.director_variation(s, ufl.derivative(s, self.u, v)),
-        )
-        rotation = forms.virtual_rotation(frame, deltas)
+        rotation = self._section_turn(self.u, v)
         for spec in self.load_specs:
             if spec.type in FORCES:
                 continue
@@ -173,15 +166,7 @@ class DirectorModel(RodModel):
         current one: the virtual rotation at their midpoint on their difference, the work the
         energy step's midpoint moment does over the step (at lambda = f = 1), so that the
         energy balance is the step's own."""
-        mid = 0.5 * (previous + self.u)
-        step = self.u - previous
-        s_mid = self.line_of(mid).r_s_nodal
-        deltas = (
-            self._vec(step, self.layout.a),
-            self._vec(step, self.layout.d2),
-            forms.director_variation(s_mid, self.line_of(step, linear=True).r_s_nodal),
-        )
-        rotation = forms.virtual_rotation(self.nodal_frame(mid), deltas)
+        rotation = self._section_turn(0.5 * (previous + self.u), self.u - previous)
         out = []
         for spec in self.load_specs:
             if spec.type == "moment":
@@ -190,6 +175,20 @@ class DirectorModel(RodModel):
                 )
                 out.append((spec, self.at_point(spec, ufl.dot(value, rotation))))
         return out
+
+    def _section_turn(self, at: Expr, delta: Expr) -> Expr:
+        """The virtual rotation of the vertex frames of the nodal state ``at`` along the nodal
+        increment ``delta`` (a test function, or a step's difference): every nodal vector is
+        linear in u, so delta's directors and slopes are its own components."""
+        lay = self.layout
+        deltas = (
+            self._vec(delta, lay.a),
+            self._vec(delta, lay.d2),
+            forms.director_variation(
+                self.line_of(at).r_s_nodal, self.line_of(delta, linear=True).r_s_nodal
+            ),
+        )
+        return forms.virtual_rotation(self.nodal_frame(at), deltas)
 
     # -- motion ---------------------------------------------------------------------------
     def _section_inertia(self, inertia: kinetic.Inertia) -> tuple[Expr, Expr]:
