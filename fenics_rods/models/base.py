@@ -157,14 +157,16 @@ class RodModel(InertiaForms):
         #: the internal residual (the stored energy's first variation) as one form
         self.internal_residual = sum(internal[1:], internal[0])
         self.residual_forms = [*internal, -self.external_work]
-        self.jacobian_forms = [
-            internal_jacobian,
-            -ufl.derivative(self.external_work, self.u, du),
-        ]
+        self.jacobian_forms = [internal_jacobian, -self.external_jacobian(du)]
 
     def external_work_form(self, v: ufl.Argument) -> ufl.Form:
         """The virtual work of the loads (the forces here; principles add moments)."""
         return self.force_work([s for s in self.load_specs if s.type in FORCES], v)
+
+    def external_jacobian(self, du: ufl.Argument) -> ufl.Form:
+        """The linearisation of ``external_work`` along du (a principle whose loads' work is
+        written through pointwise derivatives gives their second derivatives instead)."""
+        return ufl.derivative(self.external_work, self.u, du)
 
     @property
     def residual(self) -> ufl.Form:

@@ -11,7 +11,7 @@ from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
 
 from fenics_rods import elements, kinematics
-from fenics_rods.forms import kinetic, mixed
+from fenics_rods.forms import kinetic, mixed, mixed_pointwise
 from fenics_rods.forms.axial import Quadrature, axial_energy_form
 from fenics_rods.layout import Layout
 from fenics_rods.meshes.interval import RodMesh
@@ -118,6 +118,8 @@ class MixedModel(MixedLoads):
         args = mixed.Arguments.of(self.line, self.nodes)
         self.seam_twist = float(seam_twist)
         seam = self._seam() if self.seam_twist else None
+        #: the frame's pointwise arguments and the seam (the torques' work uses them too)
+        self.frame_args, self.seam = args, seam
         self.triad = mixed.section_frame(args, self.line.xi, self.line.h, seam)
         self.strain = mixed.strains(args, self.triad)
         # the strains of the discretised stress-free shape (exactly an equilibrium)
@@ -138,8 +140,16 @@ class MixedModel(MixedLoads):
         # the gauge energy of the nodal carriers at the vertices (vertex rule), scaled like
         # the torsional stiffness of a cell so that its block is of the physical magnitude
         gauge = mixed.gauge_energy(self.line.r_s_nodal, self.nodes.a_nodal)
-        density, gradient, hessian = mixed.bending_torsion_derivatives(
-            args, self.line.xi, self.line.h, self.ref_strain, self.section, seam
+        # the Hessian holds the torques' linearisation too (their potential -q tau, q from
+        # MixedLoads.torque_coefficient; the loads' Jacobian form leaves them out)
+        density, gradient, hessian = mixed_pointwise.bending_torsion_derivatives(
+            args,
+            self.line.xi,
+            self.line.h,
+            self.ref_strain,
+            self.section,
+            seam,
+            torque=self.torque_coefficient(),
         )
         self.energy_parts = {
             "bending+torsion": density * jac * self.dx(),

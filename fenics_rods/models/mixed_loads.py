@@ -12,8 +12,8 @@ import ufl
 from dolfinx import default_scalar_type, fem
 
 from fenics_rods import elements
-from fenics_rods.forms import loads, mixed
-from fenics_rods.models.base import FORCES, RodModel
+from fenics_rods.forms import loads, mixed, mixed_pointwise
+from fenics_rods.models.base import RodModel
 
 
 @dataclass(frozen=True)
@@ -40,40 +40,65 @@ class MixedLoads(RodModel):
         +-int tau dS (psi is eliminated, eq-mix-el-cons), exact when the other end fixes the
         twist; "distributed_torque" likewise, int t delta psi dS for any supports (psi's
         virtual change at the start, the section's turn about its tangent there, included).
+        The torques' work q int delta tau dS (q = +-T, or t (L - S)) is written through tau's
+        pointwise derivatives in the frame's arguments z (forms.mixed.twist_derivatives), and
+        its linearisation is in the stored energy's pointwise Hessian (:meth:`external_jacobian`):
+        the plain ``ufl.derivative`` of tau through the frame's interpolation compiled to a
+        kernel larger and slower than the whole stored energy's (measured at 256 elements:
+        2.9 MB of C, 44 ms per assembly, against 38 ms for the stored energy's Jacobian).
         """
         work = super().external_work_form(v)
-        domain, dx, lam = self.rod.mesh, self.dx(), self.load_factor
+        domain = self.rod.mesh
         frame = mixed.nodal_frame(self.line.r_s_nodal, self.nodes.a_nodal)
 
         def vary(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
             return ufl.derivative(e, self.u, v)
 
         for spec in self.load_specs:
-            if spec.type in FORCES:
-                continue
-            lam = self.scale(spec)
             if spec.type == "moment":
                 value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))
                 follower = bool(getattr(spec, "follower", False))
-                work += self.at_point(spec, mixed.moment_work(lam * value, frame, vary, follower))
-                continue
-            value = fem.Constant(domain, default_scalar_type(spec.value))
-            dtau = vary(self.strain.tau)
-            if spec.type == "torque":
-                sign = 1.0 if spec.end == "end" else -1.0
-                work += sign * loads.torque_work(lam * value, dtau) * self.line.jacobian * dx
+                moment = self.scale(spec) * value
+                work += self.at_point(spec, mixed.moment_work(moment, frame, vary, follower))
             elif spec.type == "distributed_torque":
                 # int t dpsi dS with dpsi(S) = dpsi(0) + int_0^S dtau is, after swapping the
                 # integrals, int t (L - S) dtau dS + (int t dS) dpsi(0), dpsi(0) = delta theta.d
                 # at the start vertex (the section's virtual turn about its tangent there): for
                 # any supports (a clamp at the start makes it 0; one at the end, -int dtau)
-                lever = self.rod.curve.length - self.rod.arclength
-                work += loads.torque_work(lam * value, dtau) * lever * self.line.jacobian * dx
-                total = ufl.as_vector([0.0, 0.0, lam * value * self.rod.curve.length])
+                value = fem.Constant(domain, default_scalar_type(spec.value))
+                total = ufl.as_vector([0.0, 0.0, self.scale(spec) * value * self.rod.curve.length])
                 work += self.at_point(_START, mixed.moment_work(total, frame, vary, True))
-            else:  # pragma: no cover - the scene validates load types
-                raise ValueError(f"unknown load type {spec.type!r}")
-        return work
+        #: the forces' and moments' work, linearised by ufl.derivative (external_jacobian)
+        self._plain_work = work
+        q = self.torque_coefficient()
+        if q is None:
+            return work
+        line = self.line
+        tau_z = mixed_pointwise.twist_gradient(self.frame_args, line.xi, line.h, self.seam)
+        z_v = ufl.derivative(self.frame_args.vector(), self.u, v)
+        return work + loads.torque_work(q, ufl.dot(tau_z, z_v)) * self.line.jacobian * self.dx()
+
+    def torque_coefficient(self) -> ufl.core.expr.Expr | None:
+        """q of the torques' work int q delta tau dS (None without torques): +-lambda T for a
+        point torque (psi(end) - psi(other end) = +-int tau dS), lambda t (L - S) for a
+        distributed one (:meth:`external_work_form`). Independent of the state."""
+        domain, terms = self.rod.mesh, []
+        for spec in self.load_specs:
+            if spec.type not in ("torque", "distributed_torque"):
+                continue
+            value = self.scale(spec) * fem.Constant(domain, default_scalar_type(spec.value))
+            if spec.type == "torque":
+                terms.append((1.0 if spec.end == "end" else -1.0) * value)
+            else:
+                terms.append(value * (self.rod.curve.length - self.rod.arclength))
+        return sum(terms[1:], terms[0]) if terms else None
+
+    def external_jacobian(self, du: ufl.Argument) -> ufl.Form:
+        """The forces' and moments' work linearised by ``ufl.derivative``. The torques' part,
+        q int z[v] . tau_zz z[du] dS, is in the stored energy's pointwise Hessian instead (the
+        potential -q tau added to its density, forms.mixed_pointwise.
+        bending_torsion_derivatives: one contraction with z[v], z[du] for both)."""
+        return ufl.derivative(self._plain_work, self.u, du)
 
     # -- work of the loads (the energy balance of dynamic runs) ---------------------------------
     def _twist_potentials(self, timed: bool) -> list[tuple[object, ufl.Form]]:

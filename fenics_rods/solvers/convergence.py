@@ -130,6 +130,9 @@ class ReferenceResidualTest:
         #: Newton steps to take before any test may stop (1: the start is known not to
         #: satisfy a constraint the first step enforces, e.g. a continuation's)
         self.min_it = 0
+        #: an iterate's residual above this ends the solve as diverged (DIVERGED_DTOL): set
+        #: where another start is there to fall back on (the static solver's secant)
+        self.ceiling = math.inf
 
     def start(self, fnorm: float) -> None:
         """Called at iteration 0 with the initial residual."""
@@ -144,6 +147,8 @@ class ReferenceResidualTest:
             self.start(fnorm)
             stop = fnorm <= atol and self.min_it == 0
             return Reason.CONVERGED_FNORM_ABS if stop else Reason.ITERATING
+        if fnorm > self.ceiling:
+            return Reason.DIVERGED_DTOL
         reason = self.extra(its, xnorm, gnorm, fnorm)
         if fnorm <= atol:
             return Reason.CONVERGED_FNORM_ABS

@@ -10,6 +10,7 @@ step (the residual's round-off floor grows with the mesh), and PETSc's divergenc
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 
@@ -29,6 +30,7 @@ from fenics_rods.solvers.static_options import (
     MAX_FRAME_TURN,
     PREFIX,
     PTC_MAX_IT,
+    SECANT_CEILING,
     default_options,
 )
 
@@ -155,10 +157,12 @@ class StaticSolver:
         self.floor.measure_noise(fnorm, norm, self.model.u.x.array)
 
     def _solve_at(
-        self, load_factor: float, start: np.ndarray, lift: bool = False
+        self, load_factor: float, start: np.ndarray, lift: bool = False, guard: bool = False
     ) -> tuple[bool, int, float, str]:
         """Newton at ``load_factor`` from the predicted iterate in u; ``start`` is the last
-        converged state.
+        converged state. ``guard``: the start is an extrapolation with another start to fall
+        back on; Newton stops as diverged once its residual exceeds SECANT_CEILING times the
+        larger of the start's and standing still's.
 
         PETSc's relative tests alone accepted garbage: a step test ||du|| < stol ||u|| once u
         itself had blown up, and a residual drop by 1e-10 from a predictor residual of 1e34
@@ -200,6 +204,7 @@ class StaticSolver:
         if self.floor.at_round_off(predicted_norm, bool(getattr(model, "loaded", True))):
             return self._accept_without_newton(predicted_norm)
         self.test.reference = still
+        self.test.ceiling = SECANT_CEILING * max(predicted_norm, still) if guard else math.inf
         self.problem.solve()
         reason = self.snes.getConvergedReason()
         its = self.snes.getIterationNumber()
@@ -311,7 +316,8 @@ class StaticSolver:
                 attempts.insert(0, None)
             for attempt in attempts:
                 u.x.array[:] = saved if attempt is not None else u.x.array
-                ok, its, fnorm, reason = self._solve_at(target, saved, lift=bool(attempt))
+                guard = attempt is None  # the secant, with standing still to fall back on
+                ok, its, fnorm, reason = self._solve_at(target, saved, bool(attempt), guard)
                 total_its += its
                 if ok:
                     break
