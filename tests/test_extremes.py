@@ -105,3 +105,28 @@ def test_a_load_path_that_only_crawls_ends() -> None:
     message = result.summary["message"]
     assert "did not converge" in message and "2^-10 of the nominal" in message, message
     assert result.summary["newton_iterations"] < 2000
+
+
+def test_a_diverging_secant_predictor_is_abandoned_early() -> None:
+    """The mixed model under a tip force and a torque (64 elements, 2 load steps): the second
+    step's secant predictor, extrapolated from the straight state, starts Newton at 1.7e3
+    times standing still's residual and diverges (to 1e13). It ran to the 30-iteration cap
+    before standing still converged in 7 (44 iterations in all); abandoned once its residual
+    passes SECANT_CEILING times its start's, it costs a few. The answer is the same either
+    way: the tip against a run in 8 load steps, whose secants all converge."""
+    loads = [
+        {"type": "force", "end": "end", "value": [0.0, 1.0, 1.5]},
+        {"type": "torque", "end": "end", "value": 0.8},
+    ]
+
+    def scene(steps: int) -> dict:
+        data = cantilever(64, GJ=0.7, loads=loads, effects={"planar": False})
+        return data | {"analysis": {"load_steps": steps, "principle": "mixed"}}
+
+    two = run(parse_scene(scene(2))).summary
+    assert two["converged"], two["message"]
+    in_steps = sum(step["iterations"] for step in two["load_steps"])
+    assert two["newton_iterations"] - in_steps <= 10, (two["newton_iterations"], in_steps)
+    eight = run(parse_scene(scene(8))).summary
+    tip = np.array(two["tip"]["position"])
+    assert np.allclose(tip, eight["tip"]["position"], atol=1e-9)
