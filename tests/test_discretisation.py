@@ -58,8 +58,10 @@ def test_reference_configuration_is_exact_and_stress_free():
     jit = model.jit_options  # the forms the solver compiles (JIT cache)
     energy = fem.assemble_scalar(fem.form(model.energy, jit_options=jit))
     assert abs(model.rod.comm.allreduce(energy, op=MPI.SUM)) < 1e-20  # energy scale EI/L = 1
-    residual = sum(
-        fem.assemble_vector(fem.form(f, jit_options=jit)).array for f in model.residual_forms
+    residual = sum(  # the terms the solver compiles (an unloaded rod's loads: none)
+        fem.assemble_vector(fem.form(f, jit_options=jit)).array
+        for f in model.residual_forms
+        if not f.empty()
     )
     assert np.max(np.abs(residual)) < 1e-9  # round-off of EA = 1e4 forces
     tip = model.end_state()

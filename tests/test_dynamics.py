@@ -125,6 +125,22 @@ def test_generalised_alpha_stays_bounded(inertia):
     assert total.max() < 2.0 * e0  # no blow-up (rho_inf = 1 grows x16 to x332, notes)
 
 
+def test_generalised_alpha_takes_full_newton_steps_first():
+    """One set of discrete equations, two globalisations: the alpha step's default (full
+    Newton steps, backtracking as a second attempt) and backtracking alone, which shortened
+    good steps too (the first steps crawled: the residual falling 8 % per damped iteration).
+    The same state after 20 steps of T1/20 at 64 elements (to the solver's tolerance) in at
+    most 0.7 times the iterations (measured: 128 against 220)."""
+    data = released(64, [0.0, 1.0, 1.5], 20, T1 / 20, integrator="alpha")
+    default = run(parse_scene(data)).summary
+    damped = run(parse_scene(data | {"solver": {"snes_linesearch_type": "bt"}})).summary
+    assert default["converged"] and damped["converged"]
+    assert default["time"]["rejected_steps"] == damped["time"]["rejected_steps"] == 0
+    assert default["newton_iterations"] <= 0.7 * damped["newton_iterations"]
+    tips = [np.array(s["tip"]["position"]) for s in (default, damped)]
+    assert np.linalg.norm(tips[0] - tips[1]) < 1e-8
+
+
 @pytest.mark.parametrize("inertia", ["rotary", "rotary+spin"])
 def test_energy_momentum_step_with_rotary_inertia(inertia):
     """A free rod with rotary (and spin) inertia set translating and tumbling: the energy

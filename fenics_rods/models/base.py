@@ -18,6 +18,7 @@ import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
+from ufl.algorithms import expand_derivatives
 
 from fenics_rods import (
     compat,  # noqa: F401  (DOLFINx 0.11, checked before it is used)
@@ -165,8 +166,11 @@ class RodModel(InertiaForms):
 
     def external_jacobian(self, du: ufl.Argument) -> ufl.Form:
         """The linearisation of ``external_work`` along du (a principle whose loads' work is
-        written through pointwise derivatives gives their second derivatives instead)."""
-        return ufl.derivative(self.external_work, self.u, du)
+        written through pointwise derivatives gives their second derivatives instead), with
+        its derivatives taken: dead forces' is then the empty form, which the solvers drop
+        (compiled, it was assembled, all zeros, at every Newton iteration; the load forms are
+        small, so taking the derivatives here costs about 2 ms)."""
+        return expand_derivatives(ufl.derivative(self.external_work, self.u, du))
 
     @property
     def residual(self) -> ufl.Form:
@@ -219,7 +223,9 @@ class RodModel(InertiaForms):
         dx, line, lam = self.dx(), self.line, self.load_factor
         dr = ufl.derivative(line.r, self.u, v)
         dr_nodal = ufl.derivative(line.r_nodal, self.u, v)
-        work = fem.Constant(domain, default_scalar_type(0.0)) * v[0] * dx
+        # no placeholder term: a zero cell integral would be assembled over every cell at
+        # every residual (point forces need their end only); an empty sum is dropped
+        work = ufl.Form([])
         for spec in specs:
             lam = self.scale(spec)
             value = fem.Constant(domain, np.asarray(spec.value, dtype=default_scalar_type))

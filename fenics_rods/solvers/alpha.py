@@ -39,6 +39,7 @@ runner recorded as a full step.)
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -77,6 +78,11 @@ class AlphaParameters:
         root = 0.5 * (1 + alpha_m - alpha_f)
         return cls(alpha_m, alpha_f, 0.5 + alpha_m - alpha_f, root * root)
 
+
+#: a full-step Newton attempt ends once its residual is this many times its start's
+#: (the energy step's bound: 1e15 and more where Newton diverged, 5e2 at most where it
+#: converged); the backtracking attempt follows
+FULL_STEP_GROWTH = 1e6
 
 #: the start-up's half steps (module docstring)
 START_UP = AlphaParameters(1.0, 1.0, 1.0, 0.5)
@@ -137,16 +143,24 @@ class AlphaIntegrator(HalvingStepper):
         self.snes.setFunction(self._residual, self.b)
         self.snes.setJacobian(self._jacobian, self.A, self.A)
         self.snes.setOptionsPrefix(PREFIX_ALPHA)
-        options = default_options(comm.size) | {
-            "snes_stol": 1e-9,
-            "snes_linesearch_type": "bt",
-        }
+        # Globalisation: full Newton steps first, backtracking only as a second attempt, as
+        # in the energy step (fenics_rods.solvers.dynamics). Backtracking alone shortened good
+        # steps too: the release of bench_dynamics' cantilever at 256 and 1024 elements took
+        # 259 and 310 Newton iterations over 20 steps of T1/20 (its first steps crawled, the
+        # residual falling 8 % per damped iteration for 10-20 iterations), 136 and 136 with
+        # full steps, to the same answer (tip to 1e-11). A full-step attempt whose residual
+        # grows 1e6 times its start's ends (the energy step's bound) and costs a few.
+        options = default_options(comm.size) | {"snes_stol": 1e-9}
         options |= petsc_options or {}
+        user = (petsc_options or {}).get("snes_linesearch_type")
+        self.line_searches = [str(user)] if user is not None else ["basic", "bt"]
+        options["snes_linesearch_type"] = self.line_searches[0]
         opts = PETSc.Options()
         for key, value in options.items():
             opts[PREFIX_ALPHA + key] = value
         self.snes.setFromOptions()
-        self.snes.setConvergenceTest(FloorAwareTest())
+        self.test = FloorAwareTest()
+        self.snes.setConvergenceTest(self.test)
         for key in options:
             del opts[PREFIX_ALPHA + key]
         self._create_ts(comm, PREFIX_ALPHA, u.x.petsc_vec)  # its step: this class's
@@ -204,12 +218,20 @@ class AlphaIntegrator(HalvingStepper):
     def _solve(self, t: float, h: float, scheme: AlphaParameters) -> tuple[bool, int]:
         """X1 (in X1), V1 and A1 of one step of ``scheme`` from (X0, V0, A0) at t."""
         self._scheme, self._h, self._t_stage = scheme, h, t + scheme.alpha_f * h
-        X1 = self._vec["X1"]
-        self._vec["X0"].copy(X1)  # Newton starts from the last state
-        self.snes.solve(None, X1)
-        its = self.snes.getIterationNumber()
-        ok = self.snes.getConvergedReason() > 0 and bool(np.all(np.isfinite(X1.array_r)))
-        ok = bool(self.u.function_space.mesh.comm.allreduce(ok, op=MPI.LAND))
+        X1, its, ok = self._vec["X1"], 0, False
+        for k, line_search in enumerate(self.line_searches):
+            self._vec["X0"].copy(X1)  # Newton starts from the last state
+            self.snes.getLineSearch().setType(line_search)
+            last = k == len(self.line_searches) - 1
+            self.test.growth = math.inf if last else FULL_STEP_GROWTH
+            self.test.ceiling = math.inf  # (the growth sets it at the attempt's start)
+            self.snes.solve(None, X1)
+            its += self.snes.getIterationNumber()
+            ok = self.snes.getConvergedReason() > 0 and bool(np.all(np.isfinite(X1.array_r)))
+            ok = bool(self.u.function_space.mesh.comm.allreduce(ok, op=MPI.LAND))
+            if ok:
+                break
+        self.test.growth = self.test.ceiling = math.inf
         if ok:
             self._stage(X1)  # V1, A1 of the solution itself
         return ok, its

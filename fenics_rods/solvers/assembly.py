@@ -71,7 +71,18 @@ class FormSum:
     def lift(
         self, b: PETSc.Vec, bcs: Sequence[fem.DirichletBC], x0: PETSc.Vec, alpha: float
     ) -> None:
-        """b -= alpha A (g - x0) for every term A of the (bilinear) sum."""
+        """b -= alpha A (g - x0) for every term A of the (bilinear) sum; nothing where x0
+        holds every prescribed value on this rank (ghosts included): A (g - x0) is then
+        exactly zero here (after Newton's first step it always is; on a 2-element rod the
+        lifting made a quarter of each residual's assembly calls). Local: each rank's
+        lifting touches its own cells only."""
+        with x0.localForm() as local:
+            values = local.array_r
+            gap = np.zeros_like(values)
+            for bc in bcs:
+                bc.set(gap, x0=values, alpha=1.0)
+        if not gap.any():
+            return
         for form in self.forms:
             apply_lifting(b, [form], bcs=[list(bcs)], x0=[x0], alpha=alpha)
 

@@ -133,10 +133,15 @@ class ReferenceResidualTest:
         #: an iterate's residual above this ends the solve as diverged (DIVERGED_DTOL): set
         #: where another start is there to fall back on (the static solver's secant)
         self.ceiling = math.inf
+        #: the same relative to the start's residual (set at iteration 0): a ceiling of
+        #: ``growth`` ||F_0|| (inf: none)
+        self.growth = math.inf
 
     def start(self, fnorm: float) -> None:
         """Called at iteration 0 with the initial residual."""
         self.f0 = min(fnorm, self.reference)
+        if math.isfinite(self.growth):
+            self.ceiling = self.growth * fnorm
 
     def __call__(self, snes: PETSc.SNES, its: int, norms: tuple[float, float, float]) -> int:
         xnorm, gnorm, fnorm = norms
