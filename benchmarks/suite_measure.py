@@ -110,21 +110,25 @@ def modal(sizes: list[int], log=print) -> list[dict]:
         best = None
         for _ in range(2 if n <= 1024 else 1):
             s = run(parse_scene(modal_scene(n))).summary
-            if best is None or s["wall_time_s"]["modes"] < best["wall_time_s"]["modes"]:
+            seconds = s["wall_time_s"].get("modes", s["wall_time_s"]["total"])
+            if best is None or seconds < best["wall_time_s"].get("modes", math.inf):
                 best = s
-        omega = best["modes"]["omega"]
+        modes = best.get("modes", {})
+        omega = modes.get("omega", [None])
         row = {
             "elements": n,
             "dofs": best["model"]["dofs"],
             "modes": len(omega),
             "converged": best["converged"],
-            "modes_s": best["wall_time_s"]["modes"],
+            "message": best["message"],
+            "modes_s": best["wall_time_s"].get("modes"),
             "total_s": best["wall_time_s"]["total"],
-            "omega1_error": abs(omega[0] - omega1) / omega1 if omega[0] else math.nan,
-            "kinds": best["modes"]["kind"],
+            "omega1_error": abs(omega[0] - omega1) / omega1 if best["converged"] else None,
+            "round_off": (modes.get("round_off") or [None])[0],
+            "kinds": modes.get("kind"),
         }
         rows.append(row)
-        log(f"modal {n}: {row['modes_s']:.3f} s for {row['modes']} modes")
+        log(f"modal {n}: {row['total_s']:.3f} s, converged {row['converged']}")
     return rows
 
 

@@ -74,13 +74,21 @@ def _dynamics(sec: dict) -> list[str]:
 
 def _modal(sec: dict) -> list[str]:
     lines = [
-        "| elements | DOFs | 10 modes [s] | whole run [s] | ω1 error (Euler–Bernoulli) |",
-        "|---:|---:|---:|---:|---:|",
+        "| elements | DOFs | 10 modes [s] | whole run [s] | ω1 error (Euler–Bernoulli) | "
+        "ω1² round-off bound |",
+        "|---:|---:|---:|---:|---:|---:|",
     ]
     for r in sec["rows"]:
+        bound = "" if r.get("round_off") is None else f"{r['round_off']:.1e}"
+        if not r["converged"]:
+            lines.append(
+                f"| {r['elements']} | {r['dofs']} | – | {r['total_s']:.3f} | refused: not "
+                f"resolved in double precision | {bound} |"
+            )
+            continue
         lines.append(
             f"| {r['elements']} | {r['dofs']} | {r['modes_s']:.3f} | {r['total_s']:.3f} | "
-            f"{r['omega1_error']:.1e} |"
+            f"{r['omega1_error']:.1e} | {bound} |"
         )
     return lines
 

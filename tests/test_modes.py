@@ -12,6 +12,7 @@ from scenes import cantilever, cli, run_cli_scene
 
 from fenics_rods.references.beams import (
     axial_clamped_free,
+    euler_bernoulli_clamped_free_beta,
     pinned_pinned_beam_column,
     rayleigh_clamped_free,
     torsional_clamped_free,
@@ -219,3 +220,26 @@ def test_free_straight_rod_with_a_twist_field_is_refused():
     data["effects"] = {"torsion": True}
     with pytest.raises(SceneError, match="no end is supported"):
         parse_scene(data)
+
+
+def test_modes_the_round_off_cannot_resolve_are_refused():
+    """The round-off of the fourth-order stiffness grows like N^4 (its bound,
+    solvers.modal.round_off_bounds, reported in modes.round_off): at 1024 elements the bound
+    covers the error of omega_1^2 against Euler-Bernoulli (whose discretisation error is
+    ~1e-13 there), and a note says so; at 16384 the computed omega_1 was 0 and the run said
+    converged: now it is refused, naming rod.elements; at 64 elements no note."""
+    exact = euler_bernoulli_clamped_free_beta(1)[0] ** 4  # omega_1^2, EI = rho A = L = 1
+
+    def modal(n: int) -> dict:
+        data = cantilever(n, rod={"inertia": {"rhoA": 1.0}}, analysis={"type": "modal", "modes": 2})
+        return run(parse_scene(data)).summary
+
+    coarse, fine, finest = modal(64), modal(1024), modal(16384)
+    assert coarse["converged"] and "note" not in coarse["modes"]
+    assert max(coarse["modes"]["round_off"]) < 1e-6
+    assert fine["converged"] and "bounds omega^2's error" in fine["modes"]["note"]
+    error = abs(fine["modes"]["omega_squared"][0] - exact) / exact
+    assert error <= fine["modes"]["round_off"][0], (error, fine["modes"]["round_off"])
+    assert not finest["converged"]
+    assert "not resolved in double precision" in finest["message"]
+    assert "rod.elements" in finest["message"]

@@ -11,6 +11,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from fenics_rods import io
+from fenics_rods.errors import ConvergenceError
 from fenics_rods.models.base import RodModel
 from fenics_rods.models.description import describe_kinetic_energy
 from fenics_rods.runner.build import section_inertia
@@ -23,7 +24,13 @@ log = logging.getLogger(__name__)
 #: 5e-6; the lowest flexible mode of a free-free beam is ~500, of a ring ~1e4)
 RIGID = 1e-3
 #: above this many elements the modal round-off floor exceeds ~1e-7 (see modes)
-MODAL_ROUND_OFF_ELEMENTS = 256
+#: omega^2's round-off bound (relative, solvers.modal.round_off_bounds) above which a modal
+#: run says so (a clamped-free rod, EA L^2/EI = 1e4: 1.5e-8 at 64 elements, 3.7e-6 at 256,
+#: 9.5e-4 at 1024, 0.24 at 4096, 45 at 16384; the actual error of omega_1^2 was 30-50 times
+#: smaller: 6.9e-8, 3.1e-5 and 5.4e-3 at 256, 1024 and 4096, and omega_1 = 0 at 16384)
+ROUND_OFF_NOTE = 1e-6
+#: ... and at which it is refused as not converged: omega^2 is then not even sure of its sign
+UNRESOLVED = 1.0
 
 
 def modes(scene: Scene, model: RodModel, options: dict, summary: dict) -> ModalResult:
@@ -76,12 +83,24 @@ def modes(scene: Scene, model: RodModel, options: dict, summary: dict) -> ModalR
             f"{'no supports' if not model.bcs else 'one pinned end'}: {int(rigid.sum())} of the "
             f"{len(omega)} modes are rigid-body motions (omega ~ 0)"
         )
-    if scene.rod.elements > MODAL_ROUND_OFF_ELEMENTS:
+    elastic = modal.round_off[~rigid]
+    summary["modes"]["round_off"] = [float(b) if np.isfinite(b) else None for b in modal.round_off]
+    worst = float(elastic.max()) if elastic.size else 0.0
+    if worst >= UNRESOLVED:
+        raise ConvergenceError(
+            f"the modes are not resolved in double precision: the round-off of the stiffness "
+            f"can change omega^2 by {worst:.2g} times itself (solvers.modal.round_off_bounds; "
+            "it grows like the fourth power of the element count for this fourth-order "
+            f"problem). Use fewer rod.elements ({scene.rod.elements} now; cubic Hermite "
+            "elements reach 1e-9 at 64)"
+        )
+    if worst > ROUND_OFF_NOTE:
         note = (
-            f"{scene.rod.elements} elements: the lowest frequencies carry a round-off error "
-            "of the factorised fourth-order stiffness that grows like N^4 (measured on a "
-            "clamped-free rod: 6e-8 at 256 elements, 1e-5 at 1024, 5e-3 at 16384), above the "
-            "discretisation error from about 128 elements; fewer elements are more accurate"
+            f"{scene.rod.elements} elements: the round-off of the fourth-order stiffness, "
+            f"which grows like N^4, bounds omega^2's error by {worst:.1e} of itself (summary "
+            "modes.round_off; measured on a clamped-free rod, the error was 30-50 times below "
+            "the bound); above the discretisation error from about 128 elements, so fewer "
+            "elements are more accurate"
         )
         log.warning("modes: %s", note)
         summary["modes"]["note"] = note
@@ -137,4 +156,4 @@ def write_shapes(model: RodModel, shapes: list[fem.Function], path: Path) -> Non
     writer.close()
 
 
-__all__ = ["MODAL_ROUND_OFF_ELEMENTS", "RIGID", "modes", "write_modes", "write_shapes"]
+__all__ = ["RIGID", "ROUND_OFF_NOTE", "UNRESOLVED", "modes", "write_modes", "write_shapes"]

@@ -54,6 +54,8 @@ class ModalResult:
     solve_time: float
     #: wall time of compiling the stiffness and mass forms [s] (near 0 with a warm JIT cache)
     jit_time: float = 0.0
+    #: each omega^2's round-off bound relative to |omega^2| (:func:`round_off_bounds`)
+    round_off: np.ndarray | None = None
 
     @property
     def omega(self) -> np.ndarray:
@@ -94,12 +96,39 @@ def solve_modes(
         values, modes = eigenpairs(
             K, M, space, count, options=petsc_options, target=target, symmetric=symmetric
         )
+        values, modes = values[:count], modes[:count]
+        bounds = round_off_bounds(K, M, values, modes)
     finally:
         K.destroy()
         M.destroy()
     log.info("%d modes in %.3f s", count, time.perf_counter() - t0)
-    values, modes = values[:count], modes[:count]
-    return ModalResult(values, modes, symmetric, time.perf_counter() - t0, jit_time)
+    return ModalResult(values, modes, symmetric, time.perf_counter() - t0, jit_time, bounds)
+
+
+def round_off_bounds(
+    K: PETSc.Mat, M: PETSc.Mat, values: np.ndarray, modes: list[fem.Function]
+) -> np.ndarray:
+    """eps |x|^T |K| |x| / (x^T M x) / |omega^2| of each pair: the change of omega^2 that a
+    perturbation of every entry of K by its own round-off (|dK_ij| <= eps |K_ij|, what
+    assembling it in double precision leaves) can make, to first order (the Rayleigh quotient
+    of a symmetric definite pencil). For this fourth-order problem it grows like N^4."""
+    absolute = K.duplicate(copy=True)
+    indptr, indices, data = K.getValuesCSR()
+    absolute.setValuesCSR(indptr, indices, np.abs(data))
+    absolute.assemble()
+    work, magnitude = M.createVecLeft(), M.createVecRight()
+    out = []
+    for value, mode in zip(values, modes, strict=True):
+        x = mode.x.petsc_vec
+        M.mult(x, work)
+        mass = x.dot(work)
+        magnitude.array[:] = np.abs(x.array_r)
+        absolute.mult(magnitude, work)
+        bound = np.finfo(float).eps * magnitude.dot(work) / mass if mass > 0 else np.inf
+        out.append(bound / abs(value) if value != 0 else np.inf)
+    for obj in (absolute, work, magnitude):
+        obj.destroy()
+    return np.array(out)
 
 
 def eigenpairs(
