@@ -14,7 +14,7 @@ from ufl.algorithms import expand_derivatives
 
 from fenics_rods import elements
 from fenics_rods.forms import loads, mixed, mixed_pointwise
-from fenics_rods.models.base import RodModel
+from fenics_rods.models.base import FORCES, RodModel
 
 
 @dataclass(frozen=True)
@@ -42,11 +42,12 @@ class MixedLoads(RodModel):
         twist; "distributed_torque" likewise, int t delta psi dS for any supports (psi's
         virtual change at the start, the section's turn about its tangent there, included).
         The torques' work q int delta tau dS (q = +-T, or t (L - S)) is written through tau's
-        pointwise derivatives in the frame's arguments z (forms.mixed.twist_derivatives), and
-        its linearisation is in the stored energy's pointwise Hessian (:meth:`external_jacobian`):
-        the plain ``ufl.derivative`` of tau through the frame's interpolation compiled to a
-        kernel larger and slower than the whole stored energy's (measured at 256 elements:
-        2.9 MB of C, 44 ms per assembly, against 38 ms for the stored energy's Jacobian).
+        pointwise gradient in the frame's arguments z (forms.mixed_pointwise.twist_gradient),
+        and its linearisation is in the stored energy's pointwise Hessian
+        (:meth:`external_jacobian`): the plain ``ufl.derivative`` of tau through the frame's
+        interpolation compiled to a kernel larger and slower than the whole stored energy's
+        (measured at 256 elements: 2.9 MB of C, 44 ms per assembly, against 34 ms for the
+        stored energy's Jacobian).
         """
         work = super().external_work_form(v)
         domain = self.rod.mesh
@@ -69,6 +70,8 @@ class MixedLoads(RodModel):
                 value = fem.Constant(domain, default_scalar_type(spec.value))
                 total = ufl.as_vector([0.0, 0.0, self.scale(spec) * value * self.rod.curve.length])
                 work += self.at_point(_START, mixed.moment_work(total, frame, vary, True))
+            elif spec.type not in FORCES and spec.type != "torque":  # pragma: no cover
+                raise ValueError(f"unknown load type {spec.type!r}")  # the scene validates
         #: the forces' and moments' work, linearised by ufl.derivative (external_jacobian)
         self._plain_work = work
         q = self.torque_coefficient()
@@ -82,7 +85,10 @@ class MixedLoads(RodModel):
     def torque_coefficient(self) -> ufl.core.expr.Expr | None:
         """q of the torques' work int q delta tau dS (None without torques): +-lambda T for a
         point torque (psi(end) - psi(other end) = +-int tau dS), lambda t (L - S) for a
-        distributed one (:meth:`external_work_form`). Independent of the state."""
+        distributed one (:meth:`external_work_form`). Independent of the state; built once,
+        so that the residual and the Hessian share its constants."""
+        if hasattr(self, "_torque_q"):
+            return self._torque_q
         domain, terms = self.rod.mesh, []
         for spec in self.load_specs:
             if spec.type not in ("torque", "distributed_torque"):
@@ -92,7 +98,8 @@ class MixedLoads(RodModel):
                 terms.append((1.0 if spec.end == "end" else -1.0) * value)
             else:
                 terms.append(value * (self.rod.curve.length - self.rod.arclength))
-        return sum(terms[1:], terms[0]) if terms else None
+        self._torque_q = sum(terms[1:], terms[0]) if terms else None
+        return self._torque_q
 
     def external_jacobian(self, du: ufl.Argument) -> ufl.Form:
         """The forces' and moments' work linearised by ``ufl.derivative``. The torques' part,

@@ -92,7 +92,8 @@ def modes(scene: Scene, model: RodModel, options: dict, summary: dict) -> ModalR
             f"can change omega^2 by {worst:.2g} times itself (solvers.modal.round_off_bounds; "
             "it grows like the fourth power of the element count for this fourth-order "
             f"problem). Use fewer rod.elements ({scene.rod.elements} now; cubic Hermite "
-            "elements reach 1e-9 at 64)"
+            "elements reach 1e-9 at 64), or, about a static state, keep away from its "
+            "critical load (omega^2 there is within round-off of 0)"
         )
     if worst > ROUND_OFF_NOTE:
         note = (
