@@ -188,6 +188,27 @@ CASES["buckling"] = (
 )
 
 
+# the mixed principle's psi-conjugate torques (their linearisation inside the stored energy's
+# pointwise Hessian, fenics_rods.forms.mixed_pointwise): an end torque, a distributed one and
+# a force on an anisotropic graded strip with alternating cell orientations, in 2 load steps
+# (the second's secant predictor may be abandoned: SECANT_CEILING)
+CASES["mixed_torques"] = (
+    cantilever(
+        20,
+        loads=[
+            {"type": "torque", "end": "end", "value": 0.6},
+            {"type": "distributed_torque", "value": 0.3},
+            {"type": "force", "end": "end", "value": [0.0, 0.4, 0.6]},
+        ],
+        rod={
+            "grading": 2.0,
+            "stiffness": {"EA": 1e4, "EI1": 1.0, "EI2": 2.0, "GJ": 0.7, "orientation": [0, 0, 1]},
+        },
+        analysis={"load_steps": 2},
+    ),
+    "alternate",
+)
+
 # the clamped Greenhill rod turned past its critical rotation (mixed principle): the
 # critical point located on the path
 CASES["greenhill_critical"] = (

@@ -166,11 +166,14 @@ class RodModel(InertiaForms):
 
     def external_jacobian(self, du: ufl.Argument) -> ufl.Form:
         """The linearisation of ``external_work`` along du (a principle whose loads' work is
-        written through pointwise derivatives gives their second derivatives instead), with
-        its derivatives taken: dead forces' is then the empty form, which the solvers drop
-        (compiled, it was assembled, all zeros, at every Newton iteration; the load forms are
-        small, so taking the derivatives here costs about 2 ms)."""
-        return expand_derivatives(ufl.derivative(self.external_work, self.u, du))
+        written through pointwise derivatives gives their second derivatives instead)."""
+        return self.load_jacobian(self.external_work, du)
+
+    def load_jacobian(self, work: ufl.Form, du: ufl.Argument) -> ufl.Form:
+        """d(work)/du along du with its derivatives taken: dead forces' is then the empty
+        form, which the solvers drop (compiled, it was assembled, all zeros, at every Newton
+        iteration; the load forms are small, so taking the derivatives costs about 2 ms)."""
+        return expand_derivatives(ufl.derivative(work, self.u, du))
 
     @property
     def residual(self) -> ufl.Form:

@@ -15,7 +15,6 @@ import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
 from mpi4py import MPI
-from ufl.algorithms import expand_derivatives
 
 from fenics_rods import kinematics
 from fenics_rods.forms import directors as forms
@@ -261,9 +260,7 @@ class DirectorModel(RodModel):
         held = held + ufl.dot(self.multipliers(v), self.constraints_of(end))
         step = dgrad + held * self.dx_vertex() + self.inertia_form(z, v, inertia)
         residuals = [step, -self.external_work]
-        # the loads' with its derivatives taken: dead forces' is empty (RodModel.external_jacobian)
-        loads_jacobian = expand_derivatives(ufl.derivative(residuals[1], self.u, du))
-        return residuals, [ufl.derivative(step, self.u, du), loads_jacobian]
+        return residuals, [ufl.derivative(step, self.u, du), self.load_jacobian(residuals[1], du)]
 
     # -- results --------------------------------------------------------------------------
     def describe(self) -> dict:

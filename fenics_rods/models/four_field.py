@@ -7,7 +7,6 @@ from __future__ import annotations
 import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
-from ufl.algorithms import expand_derivatives
 
 from fenics_rods import kinematics, materials
 from fenics_rods.forms import four_field, kinetic, loads
@@ -237,7 +236,7 @@ class FourFieldModel(RodModel):
         residuals = [dgrad + motion, -external]
         # the stored part's Jacobian by pointwise derivatives (four_field.discrete_gradient)
         tangent = dgrad_tangent + ufl.derivative(motion, self.u, du)
-        return residuals, [tangent, expand_derivatives(ufl.derivative(-external, self.u, du))]
+        return residuals, [tangent, self.load_jacobian(-external, du)]
 
     # -- results -----------------------------------------------------------------------
     def mode_expressions(self, mode: fem.Function) -> dict[str, ufl.core.expr.Expr]:

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
-from ufl.algorithms import expand_derivatives
 
 from fenics_rods import elements
 from fenics_rods.forms import loads, mixed, mixed_pointwise
@@ -106,7 +105,7 @@ class MixedLoads(RodModel):
         q int z[v] . tau_zz z[du] dS, is in the stored energy's pointwise Hessian instead (the
         potential -q tau added to its density, forms.mixed_pointwise.
         bending_torsion_derivatives: one contraction with z[v], z[du] for both)."""
-        return expand_derivatives(ufl.derivative(self._plain_work, self.u, du))
+        return self.load_jacobian(self._plain_work, du)
 
     # -- work of the loads (the energy balance of dynamic runs) ---------------------------------
     def _twist_potentials(self, timed: bool) -> list[tuple[object, ufl.Form]]:

@@ -231,7 +231,6 @@ class AlphaIntegrator(HalvingStepper):
             ok = bool(self.u.function_space.mesh.comm.allreduce(ok, op=MPI.LAND))
             if ok:
                 break
-        self.test.growth = self.test.ceiling = math.inf
         if ok:
             self._stage(X1)  # V1, A1 of the solution itself
         return ok, its
