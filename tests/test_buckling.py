@@ -61,14 +61,37 @@ ELEMENTS_FOR_1E8 = {
 
 @pytest.mark.parametrize("name", list(COLUMNS))
 def test_euler_columns(name: str) -> None:
-    """The first critical load to 1e-8, a double one (two bending planes)."""
+    """The first critical load to 1e-8 and what round-off can add to it (its bound, below the
+    note's 1e-6: at 256 elements round-off moved lambda_1 of the clamped-clamped column by
+    1.4e-8 with one difference step and 2e-9 with another, so 1e-8 alone would hold on one
+    machine's round-off only), a double one (two bending planes)."""
     result = solve(column(name, ELEMENTS_FOR_1E8[name]))
-    factors = result.summary["buckling"]["load_factors"]
+    table = result.summary["buckling"]
+    factors, bound = table["load_factors"], table["round_off"][0]
     exact = linear_critical_load(COLUMNS[name][2])
-    print(f"{name}: lambda_1 = {factors[0]:.12g}, closed form {exact:.12g}")
-    assert factors[0] == pytest.approx(exact, rel=1e-8)
-    assert factors[1] == pytest.approx(factors[0], rel=1e-10)
+    print(f"{name}: lambda_1 = {factors[0]:.12g}, closed form {exact:.12g}, bound {bound:.2e}")
+    assert bound < 1e-6 and "round-off" not in table["note"]
+    assert abs(factors[0] / exact - 1) <= 1e-8 + bound
+    assert factors[1] == pytest.approx(factors[0], rel=1e-10 + bound)
     assert "stability" not in result.summary  # the critical loads are the answer
+
+
+def test_critical_loads_the_round_off_cannot_resolve_are_refused() -> None:
+    """The clamped-clamped column at 1024 elements: the round-off bound covers the error (the
+    discretisation's is ~1e-12 there) and a note says so; at 16384 elements round-off can
+    change lambda_1 by more than itself, and the run is refused, naming rod.elements."""
+    exact = linear_critical_load(COLUMNS["clamped-clamped"][2])
+    table = solve(column("clamped-clamped", 1024)).summary["buckling"]
+    error, bound = abs(table["load_factors"][0] / exact - 1), table["round_off"][0]
+    print(f"1024 elements: error {error:.2e}, bound {bound:.2e}")
+    assert 1e-6 < bound < 1e-3 and error <= bound
+    assert "round-off" in table["note"]
+    from fenics_rods.runner import run
+    from fenics_rods.scene import parse_scene
+
+    refused = run(parse_scene(column("clamped-clamped", 16384)))
+    assert not refused.converged and "buckling" not in refused.summary
+    assert "rod.elements" in refused.summary["message"]
 
 
 def test_critical_load_converges_at_fourth_order() -> None:

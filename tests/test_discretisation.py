@@ -86,3 +86,85 @@ def test_section_and_material_give_the_stiffnesses():
     b = tip(solve(cantilever(32, EA=EA, EI=EI, loads=loads)))
     assert np.allclose(a, b, rtol=0, atol=1e-13)
     assert a[1] > 0.1  # a large deflection: P L^2/EI = 0.61
+
+
+def _assembled(form):
+    """A form's global values: a vector's or a matrix's dense array on rank 0's view."""
+    from dolfinx.fem.petsc import assemble_matrix, assemble_vector
+
+    compiled = fem.form(form)
+    if len(form.arguments()) == 1:
+        vec = assemble_vector(compiled)
+        vec.ghostUpdate(addv=2, mode=1)  # ADD_VALUES, REVERSE
+        return vec.getArray().copy()
+    mat = assemble_matrix(compiled)
+    mat.assemble()
+    return mat.convert("dense").getDenseArray().copy()
+
+
+@pytest.mark.parametrize("planar", [False, True])
+def test_frame_coordinates_give_the_discrete_equations_written_through_T(planar):
+    """The four-field stored energy is written in the frame coordinates away from the supports
+    (elements.frame_derivatives) and through the nodal slope bases T at them: its residual,
+    Jacobian and energy-step forms equal those of the one formulation through T on every cell,
+    at a bent, stretched and twisted state, on a graded mesh of alternating orientation, with
+    the clamp turned out of the frame (T != Q's completion there) and a sliding end."""
+    from fenics_rods.forms import four_field
+
+    direction = (0.6, 0.8, 0.0)
+    loads = [{"type": "torque", "end": "end", "value": 1.0}] if not planar else []
+    data = cantilever(
+        9,
+        GJ=0.7,
+        direction=direction,
+        loads=loads,
+        rod={"grading": 8.0},
+        effects={"planar": planar},
+        bc=[
+            {"end": "start", "type": "clamped", "direction": [0.0, 0.6, 0.8]},
+            {"end": "end", "type": "pinned", "slide": True},
+        ],
+    )
+    if planar:
+        data["bc"][0]["direction"] = [-0.8, 0.6, 0.0]
+    model = build_model(parse_scene(data), orientation="alternate")
+    model.set_load_factor(0.7)  # the clamp's basis T turned by 0.7 of its target
+    s = model.rod.arclength.x.array
+    values = model.u.x.array.reshape(-1, model.layout.block_size)
+    rng = np.random.default_rng(3)
+    values[:, model.layout.rho] += 0.05 * np.sin(3.0 * s)[:, None] + 0.01 * rng.normal(
+        size=values[:, model.layout.rho].shape
+    )
+    values[:, model.layout.q] *= 1.0 + 0.1 * rng.normal(size=values[:, model.layout.q].shape)
+    if model.psi_field:
+        values[:, model.layout.psi] = 0.4 * s**2
+        values[:, model.layout.psi_s] = 0.8 * s + 0.1 * rng.normal(size=s.size)
+    model.u.x.scatter_forward()
+    v, du = ufl.TestFunction(model.space), ufl.TrialFunction(model.space)
+
+    def vary(e):
+        return ufl.derivative(e, model.u, v)
+
+    def increment(e):
+        return ufl.derivative(e, model.u, du)
+
+    args = (model.section, model.rod.mesh, model.quadrature)
+    through_t = four_field.internal_forms(model.line, vary, *args, increment)
+    split = [*model.residual_forms[:2], model.jacobian_forms[0]]
+    for ours, theirs in zip(split, through_t, strict=True):
+        a, b = _assembled(ours), _assembled(theirs)
+        assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()
+    start = fem.Function(model.space)
+    start.x.array[:] = model.u.x.array
+    start.x.array[:] *= 1.0 - 0.02 * rng.normal(size=start.x.array.size)
+    start.x.scatter_forward()
+    parts = [
+        four_field.discrete_gradient(a, b, vary, increment, *args, cells)
+        for (a, cells), (b, _) in zip(
+            model.split_lines(start), model.split_lines(model.u), strict=True
+        )
+    ]
+    whole = four_field.discrete_gradient(model.line_of(start), model.line, vary, increment, *args)
+    for k in range(2):
+        a, b = _assembled(parts[0][k] + parts[1][k]), _assembled(whole[k])
+        assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()

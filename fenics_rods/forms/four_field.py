@@ -13,12 +13,34 @@ from collections.abc import Callable
 import ufl
 
 from fenics_rods import kinematics, materials
-from fenics_rods.elements import Centreline
+from fenics_rods.elements import Centreline, FrameDerivatives
 from fenics_rods.forms import discrete_gradient as dg
 from fenics_rods.forms.axial import REDUCED_AXIAL_DEGREE, Quadrature, axial_energy_form
 from fenics_rods.forms.pointwise import pointwise
 
 Expr = ufl.core.expr.Expr
+
+
+#: the cells a form is restricted to: (subdomain data, subdomain id), or None for all cells
+Cells = tuple[object, int] | None
+
+
+def _measures(
+    domain: ufl.AbstractDomain, quadrature: Quadrature, cells: Cells
+) -> tuple[ufl.Measure, ufl.Measure]:
+    """The full and the reduced axial rule's measures, on ``cells`` (or all cells)."""
+    data, where = (None, "everywhere") if cells is None else cells
+
+    def measure(degree: int) -> ufl.Measure:
+        return ufl.Measure(
+            "dx",
+            domain=domain,
+            subdomain_data=data,
+            subdomain_id=where,
+            metadata={"quadrature_degree": degree},
+        )
+
+    return measure(quadrature.degree), measure(REDUCED_AXIAL_DEGREE)
 
 
 def energy_parts(
@@ -56,12 +78,13 @@ def stored_energy(
 
 
 def internal_forms(
-    line: Centreline,
+    line: Centreline | FrameDerivatives,
     vary: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
     quadrature: Quadrature,
     increment: Callable[[Expr], Expr],
+    cells: Cells = None,
 ) -> tuple[ufl.Form, ufl.Form, ufl.Form]:
     """The first and second variations of :func:`stored_energy`, by pointwise derivatives:
     (the residual of the bending and torsion energies, that of the axial energy, the Jacobian).
@@ -69,9 +92,11 @@ def internal_forms(
     The bending density is a function of (r', r'') at the point, the axial one of r', the
     torsion density (quadratic) of psi'; ``vary`` and ``increment`` take a UFL expression of
     the unknowns to its derivative along the test and the trial function. Same functional as
-    :func:`stored_energy`, same quadrature rules (the reduced axial one included).
+    :func:`stored_energy`, same quadrature rules (the reduced axial one included). ``line``
+    may be a :class:`~fenics_rods.elements.FrameDerivatives` on the ``cells`` where it holds:
+    the densities are invariant under rigid rotations.
     """
-    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    dx, dx2 = _measures(domain, quadrature, cells)
     jac = line.jacobian
     z = ufl.as_vector([line.r_s[i] for i in range(3)] + [line.r_ss[i] for i in range(3)])
 
@@ -97,7 +122,6 @@ def internal_forms(
     axial_jacobian = ufl.dot(a_v, h_a * a_du) * jac
     if quadrature.axial == "full":
         return residual, axial_residual * dx, jacobian + axial_jacobian * dx
-    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
     h = line.cell_length
     beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
     axial = beta * axial_residual * dx + (1 - beta) * axial_residual * dx2
@@ -106,13 +130,14 @@ def internal_forms(
 
 
 def discrete_gradient(
-    start: Centreline,
-    mid: Centreline,
+    start: Centreline | FrameDerivatives,
+    mid: Centreline | FrameDerivatives,
     vary: Callable[[Expr], Expr],
     increment: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
     quadrature: Quadrature,
+    cells: Cells = None,
 ) -> tuple[ufl.Form, ufl.Form]:
     """A symmetric discrete gradient of :func:`stored_energy` between two states, and its
     derivative in the midpoint unknowns: (residual, Jacobian) of the energy step's stored part.
@@ -146,8 +171,10 @@ def discrete_gradient(
     z[v] . dG/dz_m z[du] is taken by ``ufl.diff`` in the six numbers z_m. The same functional
     as differentiating the form through the Hermite interpolation (which made the Jacobian's
     kernel assemble 11 times slower than the residual's: 3.3 against 0.29 ms at 256 elements).
+    ``start`` and ``mid`` may be :class:`~fenics_rods.elements.FrameDerivatives` on the
+    ``cells`` where they hold, as in :func:`internal_forms`.
     """
-    dx = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": quadrature.degree})
+    dx, dx2 = _measures(domain, quadrature, cells)
     jac = mid.jacobian
     EI, EA = section.EI, section.EA
 
@@ -190,7 +217,6 @@ def discrete_gradient(
     axial_tangent = ufl.dot(z_v, h_axial * z_du) * jac
     if quadrature.axial == "full":
         return form + axial_work * dx, tangent + axial_tangent * dx
-    dx2 = ufl.Measure("dx", domain=domain, metadata={"quadrature_degree": REDUCED_AXIAL_DEGREE})
     h = mid.cell_length
     beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
     form = form + beta * axial_work * dx + (1 - beta) * axial_work * dx2

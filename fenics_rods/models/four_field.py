@@ -8,13 +8,14 @@ import numpy as np
 import ufl
 from dolfinx import default_scalar_type, fem
 
-from fenics_rods import kinematics, materials
+from fenics_rods import elements, kinematics, materials
 from fenics_rods.forms import four_field, kinetic, loads
 from fenics_rods.forms.axial import Quadrature
 from fenics_rods.layout import Layout
 from fenics_rods.meshes.interval import RodMesh
 from fenics_rods.models import description
 from fenics_rods.models.base import FORCES, LoadSpec, RodModel
+from fenics_rods.models.measures import CellSplit
 from fenics_rods.supports import Support
 
 
@@ -61,18 +62,34 @@ class FourFieldModel(RodModel):
         self.energy_parts = four_field.energy_parts(self.line, self.section, domain, quadrature)
         self.energy = four_field.stored_energy(self.line, self.section, domain, quadrature)
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
-        bending, axial, tangent = four_field.internal_forms(
-            self.line,
-            lambda e: ufl.derivative(e, self.u, v),
-            self.section,
-            domain,
-            quadrature,
-            lambda e: ufl.derivative(e, self.u, du),
-        )
+        # the stored energy in the frame coordinates on the cells away from the supports, and
+        # through the nodal slope bases T at the supports (elements.frame_derivatives)
+        self.cells = CellSplit(rod)
+        parts = [
+            four_field.internal_forms(
+                line,
+                lambda e: ufl.derivative(e, self.u, v),
+                self.section,
+                domain,
+                quadrature,
+                lambda e: ufl.derivative(e, self.u, du),
+                cells,
+            )
+            for line, cells in self.split_lines(self.u)
+        ]
+        bending, axial, tangent = (a + b for a, b in zip(*parts, strict=True))
         self.finish([bending, axial], tangent)
         # the static Newton's polar tangent takes the gradient of the energies and loads that
         # turn the slopes, not of the axial energy (fenics_rods.solvers.polar)
         self.polar_aside = (1,)
+
+    def split_lines(
+        self, nodal: ufl.core.expr.Expr
+    ) -> list[tuple[elements.FrameDerivatives | elements.Centreline, tuple]]:
+        """The derivatives of a nodal field's centreline on the two parts of the cell split:
+        in the frame coordinates on the plain cells, through T on the support cells."""
+        frame = elements.frame_derivatives(nodal, self.layout, self.xi, self.rod.cell_arclength)
+        return [(frame, self.cells.plain), (self.line_of(nodal), self.cells.support)]
 
     def external_work_form(
         self, v: ufl.Argument, step: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr] | None = None
@@ -216,15 +233,22 @@ class FourFieldModel(RodModel):
         """
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         end, z = self.midpoint_step(start, velocity, dt)
-        dgrad, dgrad_tangent = four_field.discrete_gradient(
-            self.line_of(start),
-            self.line,
-            lambda e: ufl.derivative(e, self.u, v),
-            lambda e: ufl.derivative(e, self.u, du),
-            self.section,
-            self.rod.mesh,
-            self.quadrature,
-        )
+        parts = [
+            four_field.discrete_gradient(
+                start_line,
+                mid_line,
+                lambda e: ufl.derivative(e, self.u, v),
+                lambda e: ufl.derivative(e, self.u, du),
+                self.section,
+                self.rod.mesh,
+                self.quadrature,
+                cells,
+            )
+            for (start_line, cells), (mid_line, _) in zip(
+                self.split_lines(start), self.split_lines(self.u), strict=True
+            )
+        ]
+        dgrad, dgrad_tangent = (a + b for a, b in zip(*parts, strict=True))
         motion = self.inertia_form(z, v, inertia)
         if damping is not None:
             # at the midpoint, with v_mid = (v_0 + v_1)/2 = 2 (u_m - u_0)/dt: the step then

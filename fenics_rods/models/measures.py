@@ -16,6 +16,39 @@ from fenics_rods.meshes.interval import END, START, RodMesh
 TAGS = {"start": START, "end": END}
 
 
+class CellSplit:
+    """The rod's cells in two parts: those with an end vertex, where a support may turn the
+    nodal slope basis T (``support``), and the others, where T is the constant frame's
+    completion at both vertices (``plain``), as (cell tags, id) for a measure's subdomain.
+
+    The four-field stored energy is written in the frame coordinates on the plain cells
+    (fenics_rods.elements.frame_derivatives: smaller kernels) and through T on the others.
+    Every local cell is tagged, owned and ghost, from the end points' positions (so that a
+    rank holding an end vertex as a ghost tags its cells too).
+    """
+
+    PLAIN, SUPPORT = 0, 1
+
+    def __init__(self, rod: RodMesh) -> None:
+        domain = rod.mesh
+        tdim = domain.topology.dim
+        domain.topology.create_connectivity(0, tdim)
+        cells = domain.topology.index_map(tdim)
+        count = cells.size_local + cells.num_ghosts
+        values = np.full(count, self.PLAIN, dtype=np.int32)
+        tol = 1e-8 * max(rod.curve.length, 1.0)
+        to_cells = domain.topology.connectivity(0, tdim)
+        for point in rod.end_points:
+            near = dmesh.locate_entities(
+                domain, 0, lambda y, p=point: np.linalg.norm(y - p[:, None], axis=0) < tol
+            )
+            for vertex in near:
+                values[to_cells.links(vertex)] = self.SUPPORT
+        self.tags = dmesh.meshtags(domain, tdim, np.arange(count, dtype=np.int32), values)
+        self.plain = (self.tags, self.PLAIN)
+        self.support = (self.tags, self.SUPPORT)
+
+
 class PointSpec(Protocol):
     """Where a point load acts: an end, or the arc length ``at``."""
 

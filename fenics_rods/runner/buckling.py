@@ -16,7 +16,7 @@ from fenics_rods.jitclock import JitClock, Stopwatch
 from fenics_rods.models.base import RodModel
 from fenics_rods.runner.build import split_options, static_solver
 from fenics_rods.runner.files import commit_files
-from fenics_rods.runner.modal import write_shapes
+from fenics_rods.runner.modal import ROUND_OFF_NOTE, UNRESOLVED, write_shapes
 from fenics_rods.runner.result import RunResult, finish_times, summary_head, summary_tail
 from fenics_rods.scene import Scene
 from fenics_rods.solvers.buckling import Buckling, LinearBuckling
@@ -42,7 +42,7 @@ def run_buckling(
     solve_clock = Stopwatch(clock)
     buckling, message = None, ""
     try:
-        buckling = LinearBuckling(solver, scene.analysis.modes, modal_options)()
+        buckling = resolved(LinearBuckling(solver, scene.analysis.modes, modal_options)(), scene)
     except ConvergenceError as err:  # reported as not converged, the summary still written
         message = str(err)
         log.warning("%s", message)
@@ -80,15 +80,40 @@ def run_buckling(
     return RunResult(converged, model, empty, summary, [], files)
 
 
+def resolved(buckling: Buckling, scene: Scene) -> Buckling:
+    """The buckling itself if double precision resolves its first load factor; refused as not
+    converged (ConvergenceError) once round-off can change it by as much as itself."""
+    worst = float(buckling.round_off[0])
+    if not worst < UNRESOLVED:
+        raise ConvergenceError(
+            "the critical loads are not resolved in double precision: round-off can change "
+            f"the first load factor by {worst:.2g} times itself (solvers.buckling; it grows "
+            "like the fourth power of the element count). Use fewer rod.elements "
+            f"({scene.rod.elements} now; cubic Hermite elements reach 1e-8 at 64 to 256)"
+        )
+    return buckling
+
+
 def _table(buckling: Buckling) -> dict:
-    """summary.json's ``buckling``: the critical load factors, nearest the reference first."""
+    """summary.json's ``buckling``: the critical load factors, nearest the reference first,
+    and their round-off bounds (a note above ROUND_OFF_NOTE)."""
+    note = "a negative load factor is that of the loads and support targets reversed"
+    worst = float(buckling.round_off[0])
+    if worst > ROUND_OFF_NOTE:
+        note += (
+            f"; round-off, which grows like N^4, bounds the first load factor's error by "
+            f"{worst:.1e} of itself (buckling.round_off; measured on a clamped-clamped column "
+            "the error was 80-130 times below the bound), so fewer elements may be more accurate"
+        )
+        log.warning("buckling: %s", note)
     return {
         "kind": "linear (about the reference state)",
         "load_factors": [float(v) for v in buckling.load_factors],
         "critical_load_factor": float(buckling.load_factors[0]),
         "symmetric": buckling.symmetric,
         "difference_step": buckling.step,
-        "note": "a negative load factor is that of the loads and support targets reversed",
+        "round_off": [float(b) if np.isfinite(b) else None for b in buckling.round_off],
+        "note": note,
     }
 
 

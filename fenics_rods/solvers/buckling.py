@@ -15,8 +15,9 @@ of fourth order in t: no Newton solve enters, so the difference is free of the s
 tolerances (the pre-buckling strain lambda P/EA is far below them). The step t moves the state
 by STATE_STEP: t max|w| = STATE_STEP, positions measured in units of the rod's length and
 slopes, twist and carriers as they are. The truncation is then of relative order
-STATE_STEP^4 and the round-off of the differences (the axial stiffness EA cancels in them)
-small against it (measured in docs/NOTES.md).
+STATE_STEP^4, and the round-off of the differences grows like 1/STATE_STEP: each load factor
+carries a bound of what round-off can do to it (:meth:`LinearBuckling._pencil`), which grows
+like N^4, as a modal run's does.
 
 It is defined for a pre-buckling state whose sections do not turn (w has no rotation:
 ROTATION_FREE). Where they turn, the tangent in these absolute nodal coordinates changes with
@@ -45,7 +46,7 @@ from petsc4py import PETSc
 
 from fenics_rods.errors import ConvergenceError
 from fenics_rods.solvers.critical import residual_rate
-from fenics_rods.solvers.modal import eigenpairs
+from fenics_rods.solvers.modal import eigenpairs, round_off_bounds
 from fenics_rods.solvers.statics import StaticSolver
 
 log = logging.getLogger(__name__)
@@ -53,8 +54,14 @@ log = logging.getLogger(__name__)
 #: a pre-buckling rate that turns sections by more than this times max|w| is not rotation
 #: free (a straight column under axial loads: round-off, ~1e-16)
 ROTATION_FREE = 1e-9
-#: how far the difference steps move the state along w (module docstring)
-STATE_STEP = 1e-3
+#: how far the difference steps move the state along w (module docstring): the truncation
+#: falls like its fourth power, the round-off of the differences grows like its inverse
+#: (measured on the clamped-clamped column, the highest wavenumber of the tests: the
+#: truncation 3.2e-6 of lambda_1 at 3e-2, 4e-8 at 1e-2; at 1e-3 the round-off put 1.4e-8 on
+#: it at 256 elements, and 2e-9 at 3e-3)
+STATE_STEP = 3e-3
+#: the sum of the five-point difference's |weights| over 12 (the round-off it takes from K)
+DIFFERENCE_GAIN = 18.0 / 12.0
 
 
 @dataclass
@@ -65,6 +72,8 @@ class Buckling:
     modes: list[fem.Function]
     #: the step t of the difference of the tangent (in load factor)
     step: float
+    #: each load factor's round-off bound relative to itself (:meth:`LinearBuckling._pencil`)
+    round_off: np.ndarray
     #: the pencil is symmetric (a conservative problem)
     symmetric: bool
     #: wall time of the path states, assemblies and eigensolves [s]
@@ -137,9 +146,17 @@ class LinearBuckling:
 
     def _pencil(
         self, K0: PETSc.Mat, w: PETSc.Vec, u0: PETSc.Vec, t: float
-    ) -> tuple[np.ndarray, list[fem.Function], bool]:
-        """The load factors nearest 0 of K0 x = lambda (-K1) x, their modes, and whether the
-        pencil is symmetric."""
+    ) -> tuple[np.ndarray, list[fem.Function], bool, np.ndarray]:
+        """The load factors nearest 0 of K0 x = lambda (-K1) x, their modes, whether the
+        pencil is symmetric, and the factors' round-off bounds.
+
+        The bound of lambda relative to itself: eps |x|^T |K0| |x| / |x^T K1 x| times
+        (1/|lambda| + DIFFERENCE_GAIN/t), the change that the round-off of K0's entries makes
+        (as a modal run's, solvers.modal.round_off_bounds) and the round-off of the tangents
+        that the difference divides by t (taken as K0's). It grows like N^4: measured on the
+        clamped-clamped column (EA L^2/EI = 1e4) 2.7e-7, 4.2e-6 and 6.8e-5 at 256, 512 and
+        1024 elements, 80-130 times the error of lambda_1 that round-off made there (2.1e-9,
+        3.3e-8 and 8.1e-7, against a discretisation error of 1e-9 at 256 elements)."""
         K1 = self._derivative(K0, w, u0, t)
         K1.scale(-1.0)  # B = -K1: K0 x = lambda B x
         space = self.static.model.space
@@ -158,10 +175,12 @@ class LinearBuckling:
                 symmetric=False,
                 what="buckling modes",
             )
+            order = np.argsort(np.abs(values))[: self.count]
+            values, modes = values[order], [modes[i] for i in order]
+            bounds = round_off_bounds(K0, K1, values, modes)
         finally:
             K1.destroy()
-        order = np.argsort(np.abs(values))[: self.count]
-        return values[order], [modes[i] for i in order], symmetric
+        return values, modes, symmetric, bounds * (1.0 + DIFFERENCE_GAIN * np.abs(values) / t)
 
     def _largest(self, w: PETSc.Vec) -> float:
         """max|w|, positions relative to the length (the step t is STATE_STEP over it)."""
@@ -225,14 +244,14 @@ class LinearBuckling:
                     "(summary.json: critical_points)"
                 )
             step = STATE_STEP / largest
-            values, modes, symmetric = self._pencil(K0, w, u0, step)
+            values, modes, symmetric, bounds = self._pencil(K0, w, u0, step)
         finally:
             K0.destroy()
             u0.destroy()
             if w is not None:
                 w.destroy()
         log.info("linear buckling: lambda_1 = %.10g (step %.3g)", values[0], step)
-        return Buckling(values, modes, step, symmetric, time.perf_counter() - t0)
+        return Buckling(values, modes, step, bounds, symmetric, time.perf_counter() - t0)
 
 
 __all__ = ["ROTATION_FREE", "STATE_STEP", "Buckling", "LinearBuckling"]

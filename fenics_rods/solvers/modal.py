@@ -108,10 +108,11 @@ def solve_modes(
 def round_off_bounds(
     K: PETSc.Mat, M: PETSc.Mat, values: np.ndarray, modes: list[fem.Function]
 ) -> np.ndarray:
-    """eps |x|^T |K| |x| / (x^T M x) / |omega^2| of each pair: the change of omega^2 that a
+    """eps |x|^T |K| |x| / |x^T M x| / |omega^2| of each pair: the change of omega^2 that a
     perturbation of every entry of K by its own round-off (|dK_ij| <= eps |K_ij|, what
     assembling it in double precision leaves) can make, to first order (the Rayleigh quotient
-    of a symmetric definite pencil). For this fourth-order problem it grows like N^4."""
+    of a symmetric definite pencil; for an indefinite M, linear buckling's, an estimate). For
+    this fourth-order problem it grows like N^4."""
     absolute = K.duplicate(copy=True)
     indptr, indices, data = K.getValuesCSR()
     absolute.setValuesCSR(indptr, indices, np.abs(data))
@@ -121,7 +122,7 @@ def round_off_bounds(
     for value, mode in zip(values, modes, strict=True):
         x = mode.x.petsc_vec
         M.mult(x, work)
-        mass = x.dot(work)
+        mass = abs(x.dot(work))
         magnitude.array[:] = np.abs(x.array_r)
         absolute.mult(magnitude, work)
         bound = np.finfo(float).eps * magnitude.dot(work) / mass if mass > 0 else np.inf
