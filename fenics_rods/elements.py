@@ -219,47 +219,72 @@ def centreline(
 
 
 @dataclass(frozen=True)
-class FrameDerivatives:
-    """r', r'' and psi' of the Hermite interpolant in the frame coordinates, on the cells
-    where they hold (:func:`frame_derivatives`).
+class FrameLine:
+    """The Hermite interpolant in the frame coordinates, on the cells where they hold
+    (:func:`frame_line`): the same quantities as :class:`Centreline`'s, turned by Q^T.
 
     Attributes:
-        r_s, r_ss: Q^T r' and Q^T r'' (3-vectors; a planar rod's third component is zero).
-        psi_s: psi' (or None without a twist field).
+        r: Q^T (r - o) (3-vectors; a planar rod's third component is zero).
+        r_s, r_ss: Q^T r' and Q^T r''.
+        psi, psi_s: the twist and psi' (or None without a twist field).
         jacobian, cell_length: as :class:`Centreline`'s.
     """
 
+    r: ufl.core.expr.Expr
     r_s: ufl.core.expr.Expr
     r_ss: ufl.core.expr.Expr
+    psi: ufl.core.expr.Expr | None
     psi_s: ufl.core.expr.Expr | None
     jacobian: ufl.core.expr.Expr
     cell_length: ufl.core.expr.Expr
 
 
-def frame_derivatives(
+def _regrouped(
+    f: ufl.core.expr.Expr,
+    df: ufl.core.expr.Expr,
+    g: ufl.core.expr.Expr,
+    dg: ufl.core.expr.Expr,
+    x: ufl.core.expr.Expr,
+    h: ufl.core.expr.Expr,
+) -> tuple[ufl.core.expr.Expr, ufl.core.expr.Expr, ufl.core.expr.Expr]:
+    """The Hermite interpolant of values f_0, f_1 and slopes g_0, g_1 and its first two
+    derivatives in S, from the P1 value/jump pairs (f, Df) and (g, Dg) at the point
+    (:func:`frame_line`)."""
+    value = f + (-x + 3 * x**2 - 2 * x**3) * df
+    value += h * ((x - 3 * x**2 + 2 * x**3) * g - 2 * x**2 * (1 - x) ** 2 * dg)
+    first = 6 * x * (1 - x) * df / h + (1 - 6 * x + 6 * x**2) * g
+    first += (-3 * x + 9 * x**2 - 6 * x**3) * dg
+    second = (6 - 12 * x) * df / h**2 + ((12 * x - 6) * g + (-12 * x**2 + 12 * x - 2) * dg) / h
+    return value, first, second
+
+
+def frame_line(
     u: fem.Function | ufl.core.expr.Expr,
     layout: Layout,
     xi: fem.Function,
     arclength: fem.Function,
-) -> FrameDerivatives:
-    """The derivatives of :func:`centreline` in the coordinates of the constant frame Q, valid
-    on cells whose two vertices have the slope basis T = Q's completion (every cell but those
-    at a support, where T turns with a clamp; fenics_rods.models.measures.CellSplit).
+) -> FrameLine:
+    """:func:`centreline` in the coordinates of the constant frame Q, valid on cells whose two
+    vertices have the slope basis T = Q's completion (every cell but those at a support,
+    where T turns with a clamp; fenics_rods.models.measures.CellSplit), for the linear part
+    (r - o: increments, velocities, test functions) or an energy invariant under rigid
+    rotations (the four-field stored and kinetic energies).
 
-    There r = o + Q rho and r' = Q q at both vertices, so Q^T r' and Q^T r'' are the Hermite
-    derivatives of (rho, q) themselves, and an energy invariant under rigid rotations (the
-    four-field stored energy) is the same function of them as of (r', r''). Written in the
-    cell's value/jump basis (f, Df) of a P1 field, f_0 = f - xi Df and f_1 = f + (1 - xi) Df,
-    the derivatives read
+    There r = o + Q rho and r' = Q q at both vertices, so Q^T (r - o), Q^T r' and Q^T r'' are
+    the Hermite interpolant of (rho, q) and its derivatives. Written in the cell's value/jump
+    basis (f, Df) of a P1 field, f_0 = f - xi Df and f_1 = f + (1 - xi) Df, they read
 
+        r - o = rho + (-xi + 3 xi^2 - 2 xi^3) Drho + h ((xi - 3 xi^2 + 2 xi^3) q
+                - 2 xi^2 (1 - xi)^2 Dq),
         r'  = 6 xi (1 - xi) Drho/h + (1 - 6 xi + 6 xi^2) q + (-3 xi + 9 xi^2 - 6 xi^3) Dq,
         r'' = (6 - 12 xi) Drho/h^2 + ((12 xi - 6) q + (-12 xi^2 + 12 xi - 2) Dq)/h,
 
-    the same polynomials as H'(xi) and H''(xi) regrouped (the shape functions of r_0 and r_1
-    sum to 1, so rho itself drops out: a rigid translation does not strain the rod). The
-    form compiler then sees each component of r' and r'' depend on one component of three
-    argument factors instead of every component of four through T and Q: measured at 1024
-    elements, the four-field Jacobian kernel 3.2 times faster in 3D, 2.1 times planar.
+    the shape functions H(xi) regrouped (those of r_0 and r_1 sum to 1, so rho itself drops
+    out of r' and r'': a rigid translation does not strain the rod). The form compiler then
+    sees each component of r' and r'' depend on one component of three argument factors
+    instead of every component of four through T and Q: measured at 1024 elements, the
+    four-field Jacobian kernel 2.3 times faster in 3D (5.93 -> 2.53 ms), 1.8 times planar
+    (2.32 -> 1.29 ms).
     """
     domain = xi.function_space.mesh
     jump = _cell_jump(u, domain)
@@ -269,20 +294,15 @@ def frame_derivatives(
         comps = [w[i] for i in range(rng.start, rng.stop)]
         return ufl.as_vector(comps + [0.0] * (3 - len(comps)))
 
-    d_rho, q, d_q = vec(jump, layout.rho), vec(u, layout.q), vec(jump, layout.q)
-    x = xi
-    slope_value, slope_jump = 1 - 6 * x + 6 * x**2, -3 * x + 9 * x**2 - 6 * x**3
-    r_s = 6 * x * (1 - x) * d_rho / h + slope_value * q + slope_jump * d_q
-    r_ss = (6 - 12 * x) * d_rho / h**2 + ((12 * x - 6) * q + (-12 * x**2 + 12 * x - 2) * d_q) / h
-    psi_s = None
+    rho, q = layout.rho, layout.q
+    r, r_s, r_ss = _regrouped(vec(u, rho), vec(jump, rho), vec(u, q), vec(jump, q), xi, h)
+    psi = psi_s = None
     if layout.with_psi:
-        p = layout.psi
-        psi_s = (
-            6 * x * (1 - x) * jump[p] / h
-            + slope_value * u[layout.psi_s]
-            + slope_jump * jump[layout.psi_s]
-        )
-    return FrameDerivatives(r_s=r_s, r_ss=r_ss, psi_s=psi_s, jacobian=jacobian, cell_length=abs(h))
+        p, p_s = layout.psi, layout.psi_s
+        psi, psi_s, _ = _regrouped(u[p], jump[p], u[p_s], jump[p_s], xi, h)
+    return FrameLine(
+        r=r, r_s=r_s, r_ss=r_ss, psi=psi, psi_s=psi_s, jacobian=jacobian, cell_length=abs(h)
+    )
 
 
 @dataclass(frozen=True)

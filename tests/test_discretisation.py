@@ -9,7 +9,7 @@ from dolfinx import fem
 from mpi4py import MPI
 from scenes import cantilever
 
-from fenics_rods import elements
+from fenics_rods import elements, kinematics
 from fenics_rods.runner import build_model
 from fenics_rods.scene import parse_scene
 
@@ -105,7 +105,7 @@ def _assembled(form):
 @pytest.mark.parametrize("planar", [False, True])
 def test_frame_coordinates_give_the_discrete_equations_written_through_T(planar):
     """The four-field stored energy is written in the frame coordinates away from the supports
-    (elements.frame_derivatives) and through the nodal slope bases T at them: its residual,
+    (elements.frame_line) and through the nodal slope bases T at them: its residual,
     Jacobian and energy-step forms equal those of the one formulation through T on every cell,
     at a bent, stretched and twisted state, on a graded mesh of alternating orientation, with
     the clamp turned out of the frame (T != Q's completion there) and a sliding end."""
@@ -168,3 +168,27 @@ def test_frame_coordinates_give_the_discrete_equations_written_through_T(planar)
     for k in range(2):
         a, b = _assembled(parts[0][k] + parts[1][k]), _assembled(whole[k])
         assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()
+    # the kinetic energy's mass and the energy step's constant mass, every inertia term
+    from fenics_rods.forms import kinetic
+
+    kind = "rotary+spin" if model.psi_field else "rotary"
+    inertia = kinetic.Inertia(kind, 1.3, 0.02, 0.05, slope_rate=True)
+    w = fem.Function(model.space)
+    line = model.line
+    r_dot, r_s_dot = ufl.derivative(line.r, model.u, w), ufl.derivative(line.r_s, model.u, w)
+    d_dot = ufl.derivative(kinematics.director(line.r_s), model.u, w)
+    psi_dot = ufl.derivative(line.psi, model.u, w) if model.psi_field else None
+    density = kinetic.kinetic_energy_density(inertia, r_dot, d_dot, psi_dot, r_s_dot)
+    masses = [
+        ufl.derivative(ufl.derivative(energy, w, v), w, du)
+        for energy in (model.kinetic_energy(w, inertia), density * line.jacobian * model.mass_dx())
+    ]
+    z = ufl.TrialFunction(model.space)
+    line_z, line_v = model.line_of(z, linear=True), model.line_of(v, linear=True)
+    through_t = 1.3 * ufl.dot(line_z.r, line_v.r) + 0.02 * ufl.dot(line_z.r_s, line_v.r_s)
+    if model.psi_field:
+        through_t += 0.05 * line_z.psi * line_v.psi
+    constant = [model.inertia_form(z, v, inertia), through_t * line.jacobian * model.mass_dx()]
+    for ours, theirs in (masses, constant):
+        a, b = _assembled(ours), _assembled(theirs)
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()

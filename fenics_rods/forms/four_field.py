@@ -13,7 +13,7 @@ from collections.abc import Callable
 import ufl
 
 from fenics_rods import kinematics, materials
-from fenics_rods.elements import Centreline, FrameDerivatives
+from fenics_rods.elements import Centreline, FrameLine
 from fenics_rods.forms import discrete_gradient as dg
 from fenics_rods.forms.axial import REDUCED_AXIAL_DEGREE, Quadrature, axial_energy_form
 from fenics_rods.forms.pointwise import pointwise
@@ -78,7 +78,7 @@ def stored_energy(
 
 
 def internal_forms(
-    line: Centreline | FrameDerivatives,
+    line: Centreline | FrameLine,
     vary: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
@@ -93,7 +93,7 @@ def internal_forms(
     torsion density (quadratic) of psi'; ``vary`` and ``increment`` take a UFL expression of
     the unknowns to its derivative along the test and the trial function. Same functional as
     :func:`stored_energy`, same quadrature rules (the reduced axial one included). ``line``
-    may be a :class:`~fenics_rods.elements.FrameDerivatives` on the ``cells`` where it holds:
+    may be a :class:`~fenics_rods.elements.FrameLine` on the ``cells`` where it holds:
     the densities are invariant under rigid rotations.
     """
     dx, dx2 = _measures(domain, quadrature, cells)
@@ -130,8 +130,8 @@ def internal_forms(
 
 
 def discrete_gradient(
-    start: Centreline | FrameDerivatives,
-    mid: Centreline | FrameDerivatives,
+    start: Centreline | FrameLine,
+    mid: Centreline | FrameLine,
     vary: Callable[[Expr], Expr],
     increment: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
@@ -171,7 +171,7 @@ def discrete_gradient(
     z[v] . dG/dz_m z[du] is taken by ``ufl.diff`` in the six numbers z_m. The same functional
     as differentiating the form through the Hermite interpolation (which made the Jacobian's
     kernel assemble 11 times slower than the residual's: 3.3 against 0.29 ms at 256 elements).
-    ``start`` and ``mid`` may be :class:`~fenics_rods.elements.FrameDerivatives` on the
+    ``start`` and ``mid`` may be :class:`~fenics_rods.elements.FrameLine` on the
     ``cells`` where they hold, as in :func:`internal_forms`.
     """
     dx, dx2 = _measures(domain, quadrature, cells)

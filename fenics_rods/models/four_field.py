@@ -63,7 +63,7 @@ class FourFieldModel(RodModel):
         self.energy = four_field.stored_energy(self.line, self.section, domain, quadrature)
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
         # the stored energy in the frame coordinates on the cells away from the supports, and
-        # through the nodal slope bases T at the supports (elements.frame_derivatives)
+        # through the nodal slope bases T at the supports (elements.frame_line)
         self.cells = CellSplit(rod)
         parts = [
             four_field.internal_forms(
@@ -84,12 +84,26 @@ class FourFieldModel(RodModel):
         self.polar_aside = (1,)
 
     def split_lines(
-        self, nodal: ufl.core.expr.Expr
-    ) -> list[tuple[elements.FrameDerivatives | elements.Centreline, tuple]]:
-        """The derivatives of a nodal field's centreline on the two parts of the cell split:
-        in the frame coordinates on the plain cells, through T on the support cells."""
-        frame = elements.frame_derivatives(nodal, self.layout, self.xi, self.rod.cell_arclength)
-        return [(frame, self.cells.plain), (self.line_of(nodal), self.cells.support)]
+        self, nodal: ufl.core.expr.Expr, linear: bool = False
+    ) -> list[tuple[elements.FrameLine | elements.Centreline, tuple]]:
+        """A nodal field's centreline on the two parts of the cell split: in the frame
+        coordinates on the plain cells (its linear part r - o turned by Q^T, and the
+        derivatives), through T on the support cells (``linear``: without o, as line_of)."""
+        frame = elements.frame_line(nodal, self.layout, self.xi, self.rod.cell_arclength)
+        through_t = self.line_of(nodal, linear=linear)
+        return [(frame, self.cells.plain), (through_t, self.cells.support)]
+
+    def mass_parts(
+        self, z: ufl.core.expr.Expr, v: ufl.core.expr.Expr
+    ) -> list[tuple[object, object, ufl.Measure]]:
+        """The mass on the two parts of the cell split (:meth:`split_lines`): its integrand
+        is a function of dot products, invariant under Q^T."""
+        return [
+            (line_z, line_v, self.cells.dx(cells, self.mass_degree))
+            for (line_z, cells), (line_v, _) in zip(
+                self.split_lines(z, linear=True), self.split_lines(v, linear=True), strict=True
+            )
+        ]
 
     def external_work_form(
         self, v: ufl.Argument, step: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr] | None = None
@@ -199,13 +213,15 @@ class FourFieldModel(RodModel):
         The rates are the linearisations of r, d = r'/|r'| and psi at the current state in the
         direction of ``velocity`` (r_dot = Dr[w], d_dot = Dd[w], psi_dot = w_psi).
         """
-        line = self.line
-        r_dot = ufl.derivative(line.r, self.u, velocity)
-        d_dot = ufl.derivative(kinematics.director(line.r_s), self.u, velocity)
-        psi_dot = ufl.derivative(line.psi, self.u, velocity) if self.psi_field else None
-        r_s_dot = ufl.derivative(line.r_s, self.u, velocity)
-        density = kinetic.kinetic_energy_density(inertia, r_dot, d_dot, psi_dot, r_s_dot)
-        return density * line.jacobian * self.mass_dx()
+        total = ufl.Form([])
+        for line, cells in self.split_lines(self.u):  # a density of dot products
+            r_dot = ufl.derivative(line.r, self.u, velocity)
+            d_dot = ufl.derivative(kinematics.director(line.r_s), self.u, velocity)
+            psi_dot = ufl.derivative(line.psi, self.u, velocity) if self.psi_field else None
+            r_s_dot = ufl.derivative(line.r_s, self.u, velocity)
+            density = kinetic.kinetic_energy_density(inertia, r_dot, d_dot, psi_dot, r_s_dot)
+            total += density * line.jacobian * self.cells.dx(cells, self.mass_degree)
+        return total
 
     def energy_step_forms(
         self,

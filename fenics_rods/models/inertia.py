@@ -29,10 +29,15 @@ class InertiaForms:
         """T = int k dS for the nodal velocity field (a principle's model defines it)."""
         raise NotImplementedError
 
-    def mass_dx(self) -> ufl.Measure:
+    @property
+    def mass_degree(self) -> int:
         """The mass integrand is a product of cubics: 4 Gauss points (degree 6) integrate it
         exactly."""
-        return self.dx(max(6, self.quadrature.degree))
+        return max(6, self.quadrature.degree)
+
+    def mass_dx(self) -> ufl.Measure:
+        """The cell measure of the mass (:attr:`mass_degree`)."""
+        return self.dx(self.mass_degree)
 
     def mass_form(self, inertia: kinetic.Inertia) -> ufl.Form:
         """The mass matrix: the second derivative of the kinetic energy in the velocity."""
@@ -78,14 +83,21 @@ class InertiaForms:
         """int A_rho Dr[z].Dr[v] (+ i_perp Dr'[z].Dr'[v] with the slope-rate rotary inertia,
         + i_par Dpsi[z] Dpsi[v]): the constant mass of the energy scheme and of
         mass-proportional damping."""
-        # the interpolant is affine in the nodal values (r = o + Q rho): Dr[z] = Q rho(z)
-        line_z, line_v = self.line_of(z, linear=True), self.line_of(v, linear=True)
-        form = inertia.rho_a * ufl.dot(line_z.r, line_v.r)
-        if inertia.kind in ("rotary", "rotary+spin") and inertia.slope_rate:
-            form = form + inertia.i_perp * ufl.dot(line_z.r_s, line_v.r_s)
-        if inertia.kind == "rotary+spin" and self.psi_field:
-            form = form + inertia.i_par * line_z.psi * line_v.psi
-        return form * self.line.jacobian * self.mass_dx()
+        total = ufl.Form([])
+        for line_z, line_v, dx in self.mass_parts(z, v):
+            form = inertia.rho_a * ufl.dot(line_z.r, line_v.r)
+            if inertia.kind in ("rotary", "rotary+spin") and inertia.slope_rate:
+                form = form + inertia.i_perp * ufl.dot(line_z.r_s, line_v.r_s)
+            if inertia.kind == "rotary+spin" and self.psi_field:
+                form = form + inertia.i_par * line_z.psi * line_v.psi
+            total += form * line_z.jacobian * dx
+        return total
+
+    def mass_parts(self, z: Expr, v: Expr) -> list[tuple[object, object, ufl.Measure]]:
+        """(line of z, line of v, measure) of each part of the rod the mass is integrated on,
+        the lines of the linear part (the interpolant is affine in the nodal values, r = o +
+        Q rho: Dr[z] = Q rho(z)); one part here, all cells."""
+        return [(self.line_of(z, linear=True), self.line_of(v, linear=True), self.mass_dx())]
 
     def midpoint_step(
         self, start: fem.Function, velocity: fem.Function, dt: fem.Constant

@@ -22,7 +22,7 @@ class CellSplit:
     completion at both vertices (``plain``), as (cell tags, id) for a measure's subdomain.
 
     The four-field stored energy is written in the frame coordinates on the plain cells
-    (fenics_rods.elements.frame_derivatives: smaller kernels) and through T on the others.
+    (fenics_rods.elements.frame_line: smaller kernels) and through T on the others.
     Every local cell is tagged, owned and ghost, from the end points' positions (so that a
     rank holding an end vertex as a ghost tags its cells too).
     """
@@ -30,7 +30,7 @@ class CellSplit:
     PLAIN, SUPPORT = 0, 1
 
     def __init__(self, rod: RodMesh) -> None:
-        domain = rod.mesh
+        self.domain = domain = rod.mesh
         tdim = domain.topology.dim
         domain.topology.create_connectivity(0, tdim)
         cells = domain.topology.index_map(tdim)
@@ -47,6 +47,17 @@ class CellSplit:
         self.tags = dmesh.meshtags(domain, tdim, np.arange(count, dtype=np.int32), values)
         self.plain = (self.tags, self.PLAIN)
         self.support = (self.tags, self.SUPPORT)
+
+    def dx(self, part: tuple, degree: int) -> ufl.Measure:
+        """The cell measure on one part (``plain`` or ``support``) with a quadrature degree."""
+        tags, where = part
+        return ufl.Measure(
+            "dx",
+            domain=self.domain,
+            subdomain_data=tags,
+            subdomain_id=where,
+            metadata={"quadrature_degree": degree},
+        )
 
 
 class PointSpec(Protocol):

@@ -148,12 +148,15 @@ class StaticSolver:
 
     def _measure_noise(self) -> None:
         """The residual of the start state at load factor 0, kept if it is round-off
-        (:meth:`RoundOffFloor.measure_noise`)."""
+        (:meth:`RoundOffFloor.measure_noise`); only where the load factor does nothing, the
+        one use of it (RoundOffFloor.at_round_off): a loaded solve skips this Jacobian."""
+        self.floor.noise = None
+        if getattr(self.model, "loaded", True):
+            return
         self.model.set_load_factor(0.0)
         fnorm = self._residual_norm()
-        jac = self.problem.A
-        self.snes.computeJacobian(self.model.u.x.petsc_vec, jac)
-        norm = jac.norm(PETSc.NormType.INFINITY)
+        self.snes.computeJacobian(self.model.u.x.petsc_vec, self.problem.A)
+        norm = self.problem.A.norm(PETSc.NormType.INFINITY)
         self.floor.measure_noise(fnorm, norm, self.model.u.x.array)
 
     def _solve_at(
@@ -326,16 +329,9 @@ class StaticSolver:
                 lam, cuts = target, 0
                 if its <= 6:
                     dlam = min(nominal, 2.0 * dlam)
-                history = list(self._history)
-                rec = StepRecord(
-                    target,
-                    its,
-                    fnorm,
-                    reason,
-                    observe() if observe else {},
-                    history,
-                    list(self._updates),
-                )
+                history, updates = list(self._history), list(self._updates)
+                extra = observe() if observe else {}
+                rec = StepRecord(target, its, fnorm, reason, extra, history, updates)
                 steps.append(rec)
                 if accept is not None:
                     accept()
