@@ -298,8 +298,8 @@ class StaticSolver:
         accept = getattr(self.model, "accept_state", None)
         if accept is not None:  # the start is the first accepted state
             accept()
+        t0 = time.perf_counter()  # the start's round-off is part of the solve
         self._measure_noise()
-        t0 = time.perf_counter()
         message = ""
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
