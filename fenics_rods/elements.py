@@ -112,23 +112,17 @@ def _lengths(
 
 
 @dataclass(frozen=True)
-class Centreline:
-    """UFL expressions of the Hermite centreline and the twist on one mesh.
+class FrameLine:
+    """What the four-field energies take of a centreline: r, r', r'', psi, psi' and the
+    cell's lengths. :func:`frame_line` gives them in the frame coordinates, on the cells where
+    those hold (r is then Q^T (r - o), r' and r'' are turned by Q^T; 3-vectors, a planar
+    rod's third component zero); :class:`Centreline` adds what the rest of the model uses.
 
     Attributes:
-        r: position r(S).
-        r_s: tangent r' = dr/dS.
-        r_ss: r'' = d^2 r/dS^2.
-        psi: twist (or None without a twist field).
-        psi_s: psi' (or None).
-        r_nodal: P1 nodal position (exact at vertices; for point loads and output).
-        r_s_nodal: P1 interpolant of the nodal slopes T q (exact at vertices).
+        r, r_s, r_ss: position, r' = dr/dS and r'' = d^2 r/dS^2.
+        psi, psi_s: the twist and psi' (or None without a twist field).
         jacobian: dS/dx, the ratio of arc length to mesh length (1 for straight references).
         cell_length: |h|, the arc length of the cell.
-        h: the signed arc length S_1 - S_0 from the cell's local vertex 0 to vertex 1.
-        xi: the reference coordinate in the cell (0 at local vertex 0, 1 at vertex 1).
-        r_s_ends: r' at the cell's local vertices 0 and 1 (constant in the cell).
-        r_ss_end: the cell's r'' at its local vertex 1 (one-sided; constant in the cell).
     """
 
     r: ufl.core.expr.Expr
@@ -136,10 +130,26 @@ class Centreline:
     r_ss: ufl.core.expr.Expr
     psi: ufl.core.expr.Expr | None
     psi_s: ufl.core.expr.Expr | None
-    r_nodal: ufl.core.expr.Expr
-    r_s_nodal: ufl.core.expr.Expr
     jacobian: ufl.core.expr.Expr
     cell_length: ufl.core.expr.Expr
+
+
+@dataclass(frozen=True)
+class Centreline(FrameLine):
+    """UFL expressions of the Hermite centreline and the twist on one mesh: the quantities of
+    :class:`FrameLine` in global coordinates, and the nodal and cell-end ones.
+
+    Attributes:
+        r_nodal: P1 nodal position (exact at vertices; for point loads and output).
+        r_s_nodal: P1 interpolant of the nodal slopes T q (exact at vertices).
+        h: the signed arc length S_1 - S_0 from the cell's local vertex 0 to vertex 1.
+        xi: the reference coordinate in the cell (0 at local vertex 0, 1 at vertex 1).
+        r_s_ends: r' at the cell's local vertices 0 and 1 (constant in the cell).
+        r_ss_end: the cell's r'' at its local vertex 1 (one-sided; constant in the cell).
+    """
+
+    r_nodal: ufl.core.expr.Expr
+    r_s_nodal: ufl.core.expr.Expr
     h: ufl.core.expr.Expr
     xi: ufl.core.expr.Expr
     r_s_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
@@ -216,27 +226,6 @@ def centreline(
         r_s_ends=(s0, s1),
         r_ss_end=r_ss_end,
     )
-
-
-@dataclass(frozen=True)
-class FrameLine:
-    """The Hermite interpolant in the frame coordinates, on the cells where they hold
-    (:func:`frame_line`): the same quantities as :class:`Centreline`'s, turned by Q^T.
-
-    Attributes:
-        r: Q^T (r - o) (3-vectors; a planar rod's third component is zero).
-        r_s, r_ss: Q^T r' and Q^T r''.
-        psi, psi_s: the twist and psi' (or None without a twist field).
-        jacobian, cell_length: as :class:`Centreline`'s.
-    """
-
-    r: ufl.core.expr.Expr
-    r_s: ufl.core.expr.Expr
-    r_ss: ufl.core.expr.Expr
-    psi: ufl.core.expr.Expr | None
-    psi_s: ufl.core.expr.Expr | None
-    jacobian: ufl.core.expr.Expr
-    cell_length: ufl.core.expr.Expr
 
 
 def _regrouped(

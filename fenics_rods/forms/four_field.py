@@ -78,7 +78,7 @@ def stored_energy(
 
 
 def internal_forms(
-    line: Centreline | FrameLine,
+    line: FrameLine,
     vary: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
     domain: ufl.AbstractDomain,
@@ -93,8 +93,8 @@ def internal_forms(
     torsion density (quadratic) of psi'; ``vary`` and ``increment`` take a UFL expression of
     the unknowns to its derivative along the test and the trial function. Same functional as
     :func:`stored_energy`, same quadrature rules (the reduced axial one included). ``line``
-    may be a :class:`~fenics_rods.elements.FrameLine` on the ``cells`` where it holds:
-    the densities are invariant under rigid rotations.
+    may be in the frame coordinates (:func:`~fenics_rods.elements.frame_line`) on the
+    ``cells`` where they hold: the densities are invariant under rigid rotations.
     """
     dx, dx2 = _measures(domain, quadrature, cells)
     jac = line.jacobian
@@ -130,8 +130,8 @@ def internal_forms(
 
 
 def discrete_gradient(
-    start: Centreline | FrameLine,
-    mid: Centreline | FrameLine,
+    start: FrameLine,
+    mid: FrameLine,
     vary: Callable[[Expr], Expr],
     increment: Callable[[Expr], Expr],
     section: materials.TransverselyIsotropic,
@@ -171,8 +171,8 @@ def discrete_gradient(
     z[v] . dG/dz_m z[du] is taken by ``ufl.diff`` in the six numbers z_m. The same functional
     as differentiating the form through the Hermite interpolation (which made the Jacobian's
     kernel assemble 11 times slower than the residual's: 3.3 against 0.29 ms at 256 elements).
-    ``start`` and ``mid`` may be :class:`~fenics_rods.elements.FrameLine` on the
-    ``cells`` where they hold, as in :func:`internal_forms`.
+    ``start`` and ``mid`` may be in the frame coordinates on the ``cells`` where they
+    hold, as in :func:`internal_forms`.
     """
     dx, dx2 = _measures(domain, quadrature, cells)
     jac = mid.jacobian

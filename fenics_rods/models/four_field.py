@@ -85,7 +85,7 @@ class FourFieldModel(RodModel):
 
     def split_lines(
         self, nodal: ufl.core.expr.Expr, linear: bool = False
-    ) -> list[tuple[elements.FrameLine | elements.Centreline, tuple]]:
+    ) -> list[tuple[elements.FrameLine, tuple]]:
         """A nodal field's centreline on the two parts of the cell split: in the frame
         coordinates on the plain cells (its linear part r - o turned by Q^T, and the
         derivatives), through T on the support cells (``linear``: without o, as line_of)."""
