@@ -123,6 +123,8 @@ class FrameLine:
         psi, psi_s: the twist and psi' (or None without a twist field).
         jacobian: dS/dx, the ratio of arc length to mesh length (1 for straight references).
         cell_length: |h|, the arc length of the cell.
+        r_s_ends: r' at the cell's local vertices 0 and 1 (constant in the cell).
+        r_ss_end: the cell's r'' at its local vertex 1 (one-sided; constant in the cell).
     """
 
     r: ufl.core.expr.Expr
@@ -132,6 +134,8 @@ class FrameLine:
     psi_s: ufl.core.expr.Expr | None
     jacobian: ufl.core.expr.Expr
     cell_length: ufl.core.expr.Expr
+    r_s_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
+    r_ss_end: ufl.core.expr.Expr
 
 
 @dataclass(frozen=True)
@@ -144,16 +148,12 @@ class Centreline(FrameLine):
         r_s_nodal: P1 interpolant of the nodal slopes T q (exact at vertices).
         h: the signed arc length S_1 - S_0 from the cell's local vertex 0 to vertex 1.
         xi: the reference coordinate in the cell (0 at local vertex 0, 1 at vertex 1).
-        r_s_ends: r' at the cell's local vertices 0 and 1 (constant in the cell).
-        r_ss_end: the cell's r'' at its local vertex 1 (one-sided; constant in the cell).
     """
 
     r_nodal: ufl.core.expr.Expr
     r_s_nodal: ufl.core.expr.Expr
     h: ufl.core.expr.Expr
     xi: ufl.core.expr.Expr
-    r_s_ends: tuple[ufl.core.expr.Expr, ufl.core.expr.Expr]
-    r_ss_end: ufl.core.expr.Expr
 
 
 def centreline(
@@ -284,13 +284,26 @@ def frame_line(
         return ufl.as_vector(comps + [0.0] * (3 - len(comps)))
 
     rho, q = layout.rho, layout.q
-    r, r_s, r_ss = _regrouped(vec(u, rho), vec(jump, rho), vec(u, q), vec(jump, q), xi, h)
+    slope, d_slope = vec(u, q), vec(jump, q)
+    r, r_s, r_ss = _regrouped(vec(u, rho), vec(jump, rho), slope, d_slope, xi, h)
     psi = psi_s = None
     if layout.with_psi:
         p, p_s = layout.psi, layout.psi_s
         psi, psi_s, _ = _regrouped(u[p], jump[p], u[p_s], jump[p_s], xi, h)
+    # the cell's end slopes q_0 = q - xi Dq, q_1 = q + (1 - xi) Dq, and r'' at xi = 1,
+    # (6 r_0 - 6 r_1)/h^2 + (2 q_0 + 4 q_1)/h (as centreline's)
+    ends = (slope - xi * d_slope, slope + (1 - xi) * d_slope)
+    r_ss_end = -6 * vec(jump, rho) / h**2 + (6 * slope + (4 - 6 * xi) * d_slope) / h
     return FrameLine(
-        r=r, r_s=r_s, r_ss=r_ss, psi=psi, psi_s=psi_s, jacobian=jacobian, cell_length=abs(h)
+        r=r,
+        r_s=r_s,
+        r_ss=r_ss,
+        psi=psi,
+        psi_s=psi_s,
+        jacobian=jacobian,
+        cell_length=abs(h),
+        r_s_ends=ends,
+        r_ss_end=r_ss_end,
     )
 
 

@@ -72,7 +72,7 @@ class EndSupport:
             else:
                 turn = great_circle_rotation(self.start_direction, self.goal_direction, lam)
             d = turn @ self.start_direction
-            basis[self.blocks] = orthonormal_basis(d, normal)
+            basis[self.blocks] = clamp_basis(d, frame, normal)
             if self.axis is not None:
                 a = rotation_matrix(d, lam * self.goal_twist) @ turn @ self.start_axis
                 for c, value in zip(self.axis, a, strict=True):
@@ -90,6 +90,19 @@ class EndSupport:
             or self.goal_twist != 0.0
             or (self.rotation is not None and bool(np.any(self.rotation)))
         )
+
+    def keeps_basis(self, frame: np.ndarray, normal: np.ndarray | None) -> bool:
+        """Whether this support leaves the nodal slope basis T at Q's completion at every
+        load factor: a pin, or a clamp along Q's first column that does not turn (then the
+        frame-coordinate kernels hold on its cells too: models.measures.CellSplit)."""
+        if self.type != "clamped":
+            return True
+        turns = not np.array_equal(self.start_direction, self.goal_direction) or (
+            self.rotation is not None and bool(np.any(self.rotation))
+        )
+        completed = clamp_basis(frame[:, 0], frame, normal)
+        start = clamp_basis(self.start_direction, frame, normal)
+        return not turns and bool(np.abs(start - completed).max() <= 1e-14)
 
     @property
     def turn_rate(self) -> float:
@@ -122,6 +135,16 @@ class EndSupport:
             return np.zeros(3)
         w = 2 * np.pi * self.frequency
         return self.amplitude * w * np.cos(w * t)
+
+
+def clamp_basis(d: np.ndarray, frame: np.ndarray, normal: np.ndarray | None) -> np.ndarray:
+    """The nodal slope basis T of a clamp along the unit vector d: in a plane (``normal``),
+    (d, n x d, n); in 3D the completed frame Q (``frame``, 3 x 3) turned along the great
+    circle from its first column to d, so that T = Q for a clamp along Q's first column and
+    the cells there need no kernel through T (models.measures.CellSplit)."""
+    if normal is not None:
+        return orthonormal_basis(d, normal)
+    return great_circle_rotation(frame[:, 0], d, 1.0) @ frame
 
 
 def end_support(

@@ -88,11 +88,11 @@ def test_section_and_material_give_the_stiffnesses():
     assert a[1] > 0.1  # a large deflection: P L^2/EI = 0.61
 
 
-def _assembled(form):
+def _assembled(form, jit_options=None):
     """A form's global values: a vector's or a matrix's dense array on rank 0's view."""
     from dolfinx.fem.petsc import assemble_matrix, assemble_vector
 
-    compiled = fem.form(form)
+    compiled = fem.form(form, jit_options=jit_options)
     if len(form.arguments()) == 1:
         vec = assemble_vector(compiled)
         vec.ghostUpdate(addv=2, mode=1)  # ADD_VALUES, REVERSE
@@ -192,3 +192,74 @@ def test_frame_coordinates_give_the_discrete_equations_written_through_T(planar)
     for ours, theirs in (masses, constant):
         a, b = _assembled(ours), _assembled(theirs)
         assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
+
+
+def _through_t_everywhere(model, v, du):
+    """The mixed model's internal residual and Jacobian written through T on every cell (the
+    formulation before the cell split)."""
+    from fenics_rods.forms import mixed, mixed_pointwise
+
+    def vary(e):
+        return ufl.derivative(e, model.u, v)
+
+    def increment(e):
+        return ufl.derivative(e, model.u, du)
+
+    line = model.line
+    residual, tangent = mixed_pointwise.internal_forms(
+        mixed.Arguments.of(line, model.nodes),
+        line,
+        (line.xi, line.h),
+        model.ref_strain,
+        model.section,
+        vary,
+        increment,
+        model.rod.mesh,
+        model.quadrature,
+        seam=model.seam,
+        torque=model.torque_coefficient(),
+    )
+    gauge = vary(model.energy_parts["gauge"])
+    return residual + gauge, tangent + increment(gauge)
+
+
+@pytest.mark.parametrize("clamp", ["turned", "arc"])
+def test_mixed_frame_coordinates_give_the_discrete_equations_written_through_T(clamp):
+    """The mixed model's stored energy is written in the global coordinates' Hermite
+    interpolant of the nodal values away from a clamp that turns T (elements.frame_line)
+    and through T at one: its residual and Jacobian equal those through T on every cell, at a
+    bent, stretched and twisted state with turned carriers, on a graded mesh of alternating
+    orientation, with a torque (its linearisation is in the Hessian). The arc's clamp is
+    along Q's first column, so it needs no kernel through T (one cell part), and its curved
+    reference exercises the reference strains."""
+    loads = [{"type": "torque", "end": "end", "value": 0.8}]
+    if clamp == "arc":
+        from fenics_rods.scene.examples import bathe_bolourchi
+
+        data = bathe_bolourchi(9, 300.0)
+    else:
+        data = cantilever(9, GJ=0.7, loads=loads, rod={"grading": 8.0})
+        data["rod"]["stiffness"] |= {"EI1": 1.0, "EI2": 2.5}
+        data["rod"]["stiffness"].pop("EI")
+        if clamp == "turned":
+            data["bc"][0]["direction"] = [0.0, 0.6, 0.8]
+    data.setdefault("analysis", {})["principle"] = "mixed"
+    model = build_model(parse_scene(data), orientation="alternate")
+    assert len(model.split_lines(model.u)) == (2 if clamp == "turned" else 1)
+    model.set_load_factor(0.7)
+    s = model.rod.arclength.x.array
+    lay = model.layout
+    values = model.u.x.array.reshape(-1, lay.block_size)
+    rng = np.random.default_rng(5)
+    scale = model.rod.curve.length
+    values[:, lay.rho] += scale * (0.05 * np.sin(3.0 * s / scale)[:, None])
+    values[:, lay.rho] += scale * 0.01 * rng.normal(size=values[:, lay.rho].shape)
+    values[:, lay.q] *= 1.0 + 0.1 * rng.normal(size=values[:, lay.q].shape)
+    values[:, lay.a] += 0.2 * rng.normal(size=values[:, lay.a].shape)
+    values[:, lay.twist_rate] += rng.normal(size=s.size) / scale
+    model.u.x.scatter_forward()
+    v, du = ufl.TestFunction(model.space), ufl.TrialFunction(model.space)
+    ours = (model.internal_residual, model.jacobian_forms[0])
+    for a, b in zip(ours, _through_t_everywhere(model, v, du), strict=True):
+        a, b = _assembled(a, model.jit_options), _assembled(b, model.jit_options)
+        assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()

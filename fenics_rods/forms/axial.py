@@ -8,17 +8,22 @@ that rule's zero-energy mode (see :func:`axial_energy_form`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import ufl
 
-from fenics_rods import materials
-from fenics_rods.elements import Centreline
+from fenics_rods import kinematics, materials
+from fenics_rods.elements import Centreline, FrameLine
+from fenics_rods.forms.pointwise import pointwise
 
 Expr = ufl.core.expr.Expr
 
 #: Quadrature degree of the reduced axial rule: 2 Gauss points per cell.
 REDUCED_AXIAL_DEGREE = 3
+
+#: the cells a form is restricted to: (subdomain data, subdomain id), or None for all cells
+Cells = tuple[object, int] | None
 
 
 @dataclass(frozen=True)
@@ -66,4 +71,66 @@ def axial_energy_form(
     return beta * axial * jac * dx + (1 - beta) * axial * jac * dx2
 
 
-__all__ = ["REDUCED_AXIAL_DEGREE", "Quadrature", "axial_energy_form"]
+def measures(
+    domain: ufl.AbstractDomain, quadrature: Quadrature, cells: Cells
+) -> tuple[ufl.Measure, ufl.Measure]:
+    """The full and the reduced axial rule's measures, on ``cells`` (or all cells)."""
+    data, where = (None, "everywhere") if cells is None else cells
+
+    def measure(degree: int) -> ufl.Measure:
+        return ufl.Measure(
+            "dx",
+            domain=domain,
+            subdomain_data=data,
+            subdomain_id=where,
+            metadata={"quadrature_degree": degree},
+        )
+
+    return measure(quadrature.degree), measure(REDUCED_AXIAL_DEGREE)
+
+
+def axial_variations(
+    line: FrameLine,
+    EA: Expr | float,
+    EI: Expr | float,
+    vary: Callable[[Expr], Expr],
+    increment: Callable[[Expr], Expr],
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+    cells: Cells = None,
+    reference: Expr | None = None,
+) -> tuple[ufl.Form, ufl.Form]:
+    """The first and second variations of :func:`axial_energy_form` (its density
+    1/2 EA (|r'| - 1 - eps_0)^2, eps_0 the ``reference`` strain or 0), by pointwise
+    derivatives in r': int g . r'[v] and int r'[v] . H r'[du], the same functional and rules.
+    ``line`` may be in the frame coordinates on the ``cells`` where they hold (the density is
+    a function of |r'|); ``vary`` and ``increment`` take an expression of the unknowns to its
+    derivative along the test and the trial function."""
+    dx, dx2 = measures(domain, quadrature, cells)
+    jac = line.jacobian
+
+    def axial(r_s: Expr) -> Expr:
+        eps = kinematics.axial_strain(r_s)
+        return materials.axial_energy(eps if reference is None else eps - reference, EA)
+
+    _, g_a, h_a = pointwise(axial, line.r_s)
+    a_v, a_du = vary(line.r_s), increment(line.r_s)
+    residual = ufl.dot(g_a, a_v) * jac
+    jacobian = ufl.dot(a_v, h_a * a_du) * jac
+    if quadrature.axial == "full":
+        return residual * dx, jacobian * dx
+    beta = ufl.min_value(1.0, quadrature.stabilisation * EI / (EA * line.cell_length**2))
+    return (
+        beta * residual * dx + (1 - beta) * residual * dx2,
+        beta * jacobian * dx + (1 - beta) * jacobian * dx2,
+    )
+
+
+__all__ = [
+    "REDUCED_AXIAL_DEGREE",
+    "Cells",
+    "Quadrature",
+    "axial_energy_form",
+    "axial_variations",
+    "measures",
+]

@@ -15,32 +15,16 @@ import ufl
 from fenics_rods import kinematics, materials
 from fenics_rods.elements import Centreline, FrameLine
 from fenics_rods.forms import discrete_gradient as dg
-from fenics_rods.forms.axial import REDUCED_AXIAL_DEGREE, Quadrature, axial_energy_form
+from fenics_rods.forms.axial import (
+    Cells,
+    Quadrature,
+    axial_energy_form,
+    axial_variations,
+    measures,
+)
 from fenics_rods.forms.pointwise import pointwise
 
 Expr = ufl.core.expr.Expr
-
-
-#: the cells a form is restricted to: (subdomain data, subdomain id), or None for all cells
-Cells = tuple[object, int] | None
-
-
-def _measures(
-    domain: ufl.AbstractDomain, quadrature: Quadrature, cells: Cells
-) -> tuple[ufl.Measure, ufl.Measure]:
-    """The full and the reduced axial rule's measures, on ``cells`` (or all cells)."""
-    data, where = (None, "everywhere") if cells is None else cells
-
-    def measure(degree: int) -> ufl.Measure:
-        return ufl.Measure(
-            "dx",
-            domain=domain,
-            subdomain_data=data,
-            subdomain_id=where,
-            metadata={"quadrature_degree": degree},
-        )
-
-    return measure(quadrature.degree), measure(REDUCED_AXIAL_DEGREE)
 
 
 def energy_parts(
@@ -96,7 +80,7 @@ def internal_forms(
     may be in the frame coordinates (:func:`~fenics_rods.elements.frame_line`) on the
     ``cells`` where they hold: the densities are invariant under rigid rotations.
     """
-    dx, dx2 = _measures(domain, quadrature, cells)
+    dx, _ = measures(domain, quadrature, cells)
     jac = line.jacobian
     z = ufl.as_vector([line.r_s[i] for i in range(3)] + [line.r_ss[i] for i in range(3)])
 
@@ -113,20 +97,10 @@ def internal_forms(
         residual += section.GJ * line.psi_s * vary(line.psi_s) * jac * dx
         jacobian += section.GJ * increment(line.psi_s) * vary(line.psi_s) * jac * dx
 
-    def axial(r_s: Expr) -> Expr:
-        return materials.axial_energy(kinematics.axial_strain(r_s), section.EA)
-
-    _, g_a, h_a = pointwise(axial, line.r_s)
-    a_v, a_du = vary(line.r_s), increment(line.r_s)
-    axial_residual = ufl.dot(g_a, a_v) * jac
-    axial_jacobian = ufl.dot(a_v, h_a * a_du) * jac
-    if quadrature.axial == "full":
-        return residual, axial_residual * dx, jacobian + axial_jacobian * dx
-    h = line.cell_length
-    beta = ufl.min_value(1.0, quadrature.stabilisation * section.EI / (section.EA * h**2))
-    axial = beta * axial_residual * dx + (1 - beta) * axial_residual * dx2
-    jacobian += beta * axial_jacobian * dx + (1 - beta) * axial_jacobian * dx2
-    return residual, axial, jacobian
+    axial, axial_jacobian = axial_variations(
+        line, section.EA, section.EI, vary, increment, domain, quadrature, cells
+    )
+    return residual, axial, jacobian + axial_jacobian
 
 
 def discrete_gradient(
@@ -174,7 +148,7 @@ def discrete_gradient(
     ``start`` and ``mid`` may be in the frame coordinates on the ``cells`` where they
     hold, as in :func:`internal_forms`.
     """
-    dx, dx2 = _measures(domain, quadrature, cells)
+    dx, dx2 = measures(domain, quadrature, cells)
     jac = mid.jacobian
     EI, EA = section.EI, section.EA
 

@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import ufl
 
 from fenics_rods import kinematics
-from fenics_rods.elements import Centreline, FrameNodes, hermite
+from fenics_rods.elements import FrameLine, FrameNodes, hermite
 
 Expr = ufl.core.expr.Expr
 
@@ -129,7 +129,7 @@ class Arguments:
     k1: Expr
 
     @staticmethod
-    def of(line: Centreline, nodes: FrameNodes) -> Arguments:
+    def of(line: FrameLine, nodes: FrameNodes) -> Arguments:
         return Arguments(
             line.r_s, line.r_ss, *line.r_s_ends, line.r_ss_end, *nodes.a_ends, *nodes.k_ends
         )

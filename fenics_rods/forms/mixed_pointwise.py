@@ -13,7 +13,8 @@ from collections.abc import Callable
 
 import ufl
 
-from fenics_rods.elements import hermite
+from fenics_rods.elements import FrameLine, hermite
+from fenics_rods.forms.axial import Cells, Quadrature, axial_variations, measures
 from fenics_rods.forms.mixed import (
     Arguments,
     Seam,
@@ -23,6 +24,7 @@ from fenics_rods.forms.mixed import (
     cell_frame,
     section_frame,
 )
+from fenics_rods.forms.pointwise import symmetric
 
 Expr = ufl.core.expr.Expr
 
@@ -93,13 +95,13 @@ def _derivatives_through_directors(
     density = density_of(strain)
     g_x = ufl.diff(density, x)
     g_h = g_x if hessian_extra is None else ufl.diff(density + hessian_extra(strain), x)
-    h_x = ufl.diff(g_h, x)
+    h_x = symmetric(ufl.diff(g_h, x))
     jac = ufl.diff(x_of_z, z)
     curv = ufl.diff(jac, z)
     i, j, k, m = ufl.indices(4)
     gradient = ufl.as_vector(jac[k, i] * g_x[k], i)
     hessian = ufl.as_matrix(jac[k, i] * h_x[k, m] * jac[m, j] + g_h[k] * curv[k, i, j], (i, j))
-    return density, gradient, hessian
+    return density, gradient, symmetric(hessian)
 
 
 def bending_torsion_derivatives(
@@ -141,4 +143,44 @@ def twist_gradient(args: Arguments, xi: Expr, h: Expr, seam: Seam | None = None)
     return ufl.diff(section_frame(Arguments.unpack(z), xi, h, seam).tau, z)
 
 
-__all__ = ["bending_torsion_derivatives", "twist_gradient"]
+def internal_forms(
+    args: Arguments,
+    line: FrameLine,
+    cell: tuple[Expr, Expr],
+    reference: Strains | None,
+    section: Section,
+    vary: Callable[[Expr], Expr],
+    increment: Callable[[Expr], Expr],
+    domain: ufl.AbstractDomain,
+    quadrature: Quadrature,
+    cells: Cells = None,
+    seam: Seam | None = None,
+    torque: Expr | None = None,
+) -> tuple[ufl.Form, ufl.Form]:
+    """The first and second variations of the bending-torsion and axial energies, by
+    pointwise derivatives (:func:`bending_torsion_derivatives`, and in r' for the axial one,
+    fenics_rods.forms.axial.axial_variations), on ``cells``: (residual, Jacobian).
+
+    ``args`` are the pointwise arguments made of ``line`` (through T, or in the frame
+    coordinates where those hold: the densities are invariant under rigid rotations of r'
+    and the carriers together), ``cell`` the reference coordinate xi and the signed cell
+    length h, ``reference`` the stress-free shape's strains; ``vary`` and ``increment`` take
+    an expression of the unknowns to its derivative along the test and the trial function
+    (the arguments are affine in the unknowns, so their variations are their derivatives).
+    """
+    dx, _ = measures(domain, quadrature, cells)
+    _, gradient, hessian = bending_torsion_derivatives(
+        args, *cell, reference, section, seam, torque=torque
+    )
+    z = args.vector()
+    z_v, z_du = vary(z), increment(z)
+    stiffest = ufl.min_value(section.EI1, section.EI2)
+    eps = None if reference is None else reference.eps
+    axial, axial_tangent = axial_variations(
+        line, section.EA, stiffest, vary, increment, domain, quadrature, cells, eps
+    )
+    residual = ufl.dot(gradient, z_v) * line.jacobian * dx + axial
+    return residual, ufl.dot(z_v, hessian * z_du) * line.jacobian * dx + axial_tangent
+
+
+__all__ = ["bending_torsion_derivatives", "internal_forms", "twist_gradient"]

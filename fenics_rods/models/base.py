@@ -29,7 +29,7 @@ from fenics_rods.forms.axial import Quadrature
 from fenics_rods.layout import Layout
 from fenics_rods.meshes.interval import START, RodMesh
 from fenics_rods.models.inertia import InertiaForms
-from fenics_rods.models.measures import TAGS, RodMeasures
+from fenics_rods.models.measures import TAGS, CellSplit, RodMeasures
 from fenics_rods.models.resolution import ResolutionCheck
 from fenics_rods.rotations import orthonormal_basis
 from fenics_rods.supports import EndSupport, Support, end_support
@@ -137,6 +137,12 @@ class RodModel(InertiaForms):
             if built is not None:
                 self.supports[support.end] = built
         self.bcs: list[fem.DirichletBC] = [bc for s in self.supports.values() for bc in s.bcs]
+        #: the cells whose clamp may turn T away from Q's completion (their stored energy is
+        #: written through T) and the others (in the frame coordinates: elements.frame_line)
+        turned = [
+            e for e, s in self.supports.items() if not s.keeps_basis(completed, self.plane_normal)
+        ]
+        self.cells = CellSplit(rod, turned)
         self._set_reference()
         self.line = self.line_of(self.u)
         self.resolution = ResolutionCheck(self)

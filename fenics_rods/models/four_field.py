@@ -15,7 +15,6 @@ from fenics_rods.layout import Layout
 from fenics_rods.meshes.interval import RodMesh
 from fenics_rods.models import description
 from fenics_rods.models.base import FORCES, LoadSpec, RodModel
-from fenics_rods.models.measures import CellSplit
 from fenics_rods.supports import Support
 
 
@@ -62,9 +61,8 @@ class FourFieldModel(RodModel):
         self.energy_parts = four_field.energy_parts(self.line, self.section, domain, quadrature)
         self.energy = four_field.stored_energy(self.line, self.section, domain, quadrature)
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
-        # the stored energy in the frame coordinates on the cells away from the supports, and
-        # through the nodal slope bases T at the supports (elements.frame_line)
-        self.cells = CellSplit(rod)
+        # the stored energy in the frame coordinates on the cells away from a turned clamp, and
+        # through the nodal slope bases T at one (elements.frame_line, self.cells)
         parts = [
             four_field.internal_forms(
                 line,
@@ -77,7 +75,7 @@ class FourFieldModel(RodModel):
             )
             for line, cells in self.split_lines(self.u)
         ]
-        bending, axial, tangent = (a + b for a, b in zip(*parts, strict=True))
+        bending, axial, tangent = (sum(f[1:], f[0]) for f in zip(*parts, strict=True))
         self.finish([bending, axial], tangent)
         # the static Newton's polar tangent takes the gradient of the energies and loads that
         # turn the slopes, not of the axial energy (fenics_rods.solvers.polar)
@@ -90,8 +88,7 @@ class FourFieldModel(RodModel):
         coordinates on the plain cells (its linear part r - o turned by Q^T, and the
         derivatives), through T on the support cells (``linear``: without o, as line_of)."""
         frame = elements.frame_line(nodal, self.layout, self.xi, self.rod.cell_arclength)
-        through_t = self.line_of(nodal, linear=linear)
-        return [(frame, self.cells.plain), (through_t, self.cells.support)]
+        return self.cells.parts(frame, self.line_of(nodal, linear=linear))
 
     def mass_parts(
         self, z: ufl.core.expr.Expr, v: ufl.core.expr.Expr
@@ -264,7 +261,7 @@ class FourFieldModel(RodModel):
                 self.split_lines(start), self.split_lines(self.u), strict=True
             )
         ]
-        dgrad, dgrad_tangent = (a + b for a, b in zip(*parts, strict=True))
+        dgrad, dgrad_tangent = (sum(f[1:], f[0]) for f in zip(*parts, strict=True))
         motion = self.inertia_form(z, v, inertia)
         if damping is not None:
             # at the midpoint, with v_mid = (v_0 + v_1)/2 = 2 (u_m - u_0)/dt: the step then

@@ -17,19 +17,25 @@ TAGS = {"start": START, "end": END}
 
 
 class CellSplit:
-    """The rod's cells in two parts: those with an end vertex, where a support may turn the
-    nodal slope basis T (``support``), and the others, where T is the constant frame's
-    completion at both vertices (``plain``), as (cell tags, id) for a measure's subdomain.
+    """The rod's cells in two parts: those with an end vertex whose clamp turns the nodal
+    slope basis T away from the constant frame's completion (``support``), and the others
+    (``plain``), as (cell tags, id) for a measure's subdomain.
 
-    The four-field stored energy is written in the frame coordinates on the plain cells
-    (fenics_rods.elements.frame_line: smaller kernels) and through T on the others.
-    Every local cell is tagged, owned and ghost, from the end points' positions (so that a
-    rank holding an end vertex as a ghost tags its cells too).
+    The stored energies are written in the frame coordinates on the plain cells
+    (fenics_rods.elements.frame_line: smaller kernels) and through T on the others; with no
+    such end (pins, free ends, clamps along Q's first column that do not turn:
+    fenics_rods.supports.EndSupport.keeps_basis) every cell is plain and no kernel through T
+    is compiled. Every local cell is tagged, owned and ghost, from the end points' positions
+    (so that a rank holding an end vertex as a ghost tags its cells too).
+
+    Args:
+        rod: the mesh and its end points.
+        ends: the turned ends ("start", "end").
     """
 
     PLAIN, SUPPORT = 0, 1
 
-    def __init__(self, rod: RodMesh) -> None:
+    def __init__(self, rod: RodMesh, ends: list[str]) -> None:
         self.domain = domain = rod.mesh
         tdim = domain.topology.dim
         domain.topology.create_connectivity(0, tdim)
@@ -38,7 +44,9 @@ class CellSplit:
         values = np.full(count, self.PLAIN, dtype=np.int32)
         tol = 1e-8 * max(rod.curve.length, 1.0)
         to_cells = domain.topology.connectivity(0, tdim)
-        for point in rod.end_points:
+        self.ends = sorted(set(ends))
+        for end in self.ends:
+            point = rod.end_points[0 if end == "start" else 1]
             near = dmesh.locate_entities(
                 domain, 0, lambda y, p=point: np.linalg.norm(y - p[:, None], axis=0) < tol
             )
@@ -47,6 +55,13 @@ class CellSplit:
         self.tags = dmesh.meshtags(domain, tdim, np.arange(count, dtype=np.int32), values)
         self.plain = (self.tags, self.PLAIN)
         self.support = (self.tags, self.SUPPORT)
+
+    def parts(self, frame: object, through_t: object) -> list[tuple[object, tuple]]:
+        """(frame, plain) and, if an end turns T, (through_t, support): what a form is
+        written with on each part (lines, or the arguments made of them)."""
+        if not self.ends:
+            return [(frame, self.plain)]
+        return [(frame, self.plain), (through_t, self.support)]
 
     def dx(self, part: tuple, degree: int) -> ufl.Measure:
         """The cell measure on one part (``plain`` or ``support``) with a quadrature degree."""

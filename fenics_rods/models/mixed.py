@@ -12,7 +12,7 @@ from mpi4py import MPI
 
 from fenics_rods import elements, kinematics
 from fenics_rods.forms import kinetic, mixed, mixed_pointwise
-from fenics_rods.forms.axial import Quadrature, axial_energy_form
+from fenics_rods.forms.axial import Cells, Quadrature, axial_energy_form
 from fenics_rods.layout import Layout
 from fenics_rods.meshes.interval import RodMesh
 from fenics_rods.models import description
@@ -125,34 +125,19 @@ class MixedModel(MixedLoads):
         # the strains of the discretised stress-free shape (exactly an equilibrium)
         self.reference_state = fem.Function(self.space, name="reference")
         self.reference_state.x.array[:] = self.u.x.array
-        self.ref_strain = None
-        if self.shaped:
-            ref_args = mixed.Arguments.of(
-                self.line_of(self.reference_state),
-                elements.frame_nodes(self.reference_state, layout, self.xi),
-            )
-            ref_frame = mixed.section_frame(ref_args, self.line.xi, self.line.h)
-            self.ref_strain = mixed.strains(ref_args, ref_frame)
+        self.ref_strain = self._reference_strains(self.line_of(self.reference_state))
 
-        jac = self.line.jacobian
         eps = self.strain.eps - (self.ref_strain.eps if self.ref_strain is not None else 0)
         stiffest = ufl.min_value(self.section.EI1, self.section.EI2)
         # the gauge energy of the nodal carriers at the vertices (vertex rule), scaled like
         # the torsional stiffness of a cell so that its block is of the physical magnitude
         gauge = mixed.gauge_energy(self.line.r_s_nodal, self.nodes.a_nodal)
-        # the Hessian holds the torques' linearisation too (their potential -q tau, q from
-        # MixedLoads.torque_coefficient; the loads' Jacobian form leaves them out)
-        density, gradient, hessian = mixed_pointwise.bending_torsion_derivatives(
-            args,
-            self.line.xi,
-            self.line.h,
-            self.ref_strain,
-            self.section,
-            seam,
-            torque=self.torque_coefficient(),
-        )
         self.energy_parts = {
-            "bending+torsion": density * jac * self.dx(),
+            "bending+torsion": mixed.bending_torsion_energy(
+                self.strain, self.ref_strain, self.section
+            )
+            * self.line.jacobian
+            * self.dx(),
             "axial": axial_energy_form(
                 eps, self.section.EA, stiffest, self.line, domain, quadrature
             ),
@@ -161,16 +146,57 @@ class MixedModel(MixedLoads):
         self.energy = sum(self.energy_parts.values())
 
         v, du = ufl.TestFunction(self.space), ufl.TrialFunction(self.space)
-        # the bending-torsion part through its pointwise derivatives (fenics_rods.forms.mixed);
-        # the arguments are affine in u, so their variations are their derivatives
-        z = args.vector()
-        z_v, z_du = ufl.derivative(z, self.u, v), ufl.derivative(z, self.u, du)
-        rest = ufl.derivative(self.energy_parts["axial"] + self.energy_parts["gauge"], self.u, v)
-        self.finish(
-            ufl.dot(gradient, z_v) * jac * self.dx() + rest,
-            ufl.dot(z_v, hessian * z_du) * jac * self.dx() + ufl.derivative(rest, self.u, du),
-        )
+
+        def vary(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+            return ufl.derivative(e, self.u, v)
+
+        def increment(e: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+            return ufl.derivative(e, self.u, du)
+
+        rest = vary(self.energy_parts["gauge"])
+        residual, tangent = rest, increment(rest)
+        # the bending-torsion and axial parts through pointwise derivatives, the Hessian with
+        # the torques' linearisation (their potential -q tau, q from
+        # MixedLoads.torque_coefficient; the loads' Jacobian form leaves them out)
+        for (line, cells), (ref_line, _) in zip(
+            self.split_lines(self.u), self.split_lines(self.reference_state), strict=True
+        ):
+            res, jac = mixed_pointwise.internal_forms(
+                mixed.Arguments.of(line, self.nodes),
+                line,
+                (self.line.xi, self.line.h),
+                self._reference_strains(ref_line),
+                self.section,
+                vary,
+                increment,
+                domain,
+                quadrature,
+                cells,
+                seam,
+                self.torque_coefficient(),
+            )
+            residual, tangent = residual + res, tangent + jac
+        self.finish(residual, tangent)
         self.frames_check = FrameCheck(self, self.triad.alpha, self._frames)
+
+    def _reference_strains(self, line: elements.FrameLine) -> mixed.Strains | None:
+        """The strains of the discretised stress-free shape (exactly an equilibrium) from
+        ``line``, the reference state's centreline; None for a straight, untwisted rod."""
+        if not self.shaped:
+            return None
+        nodes = elements.frame_nodes(self.reference_state, self.layout, self.xi)
+        args = mixed.Arguments.of(line, nodes)
+        return mixed.strains(args, mixed.section_frame(args, self.line.xi, self.line.h))
+
+    def split_lines(self, nodal: ufl.core.expr.Expr) -> list[tuple[elements.FrameLine, Cells]]:
+        """A nodal field's centreline on the parts of the cell split (models.measures): in
+        the frame coordinates on the plain cells, through T on a turned clamp's. Those are
+        the global coordinates here (Q is the identity, so r' and the carriers a share them);
+        a frame Q that is not (a sliding end's) takes every cell through T."""
+        if not np.array_equal(self.frame_matrix, np.eye(3)):
+            return [(self.line_of(nodal), None)]
+        frame = elements.frame_line(nodal, self.layout, self.xi, self.rod.cell_arclength)
+        return self.cells.parts(frame, self.line_of(nodal))
 
     def _seam(self) -> mixed.Seam:
         """The seam's turn (theta_0, theta_1) = lambda Phi (w_0, w_1) of a closed rod
