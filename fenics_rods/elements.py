@@ -30,8 +30,9 @@ at a vertex and the clamp (psi fixed, psi' free) stay nodal operations.
 the identity in 3D, the two in-plane axes of the plane in 2D (a planar scene is solved with
 planar unknowns, not with constraints). ``T`` is a P1 field of 3 x 3 rotations whose first dim
 columns span the same space as Q; it equals Q's completion except at clamped vertices, where
-its first column is the clamp direction. A clamp then fixes q[1:] and leaves q[0] = |r'| free:
-a clamp fixes the direction of r', not its length.
+its first column is the clamp direction (Q's completion turned along the great circle to it:
+fenics_rods.supports.clamp_basis, so T = Q at a clamp along Q's first column). A clamp then
+fixes q[1:] and leaves q[0] = |r'| free: a clamp fixes the direction of r', not its length.
 
 Per cell, with xi in [0, 1] the reference coordinate from local vertex 0 to local vertex 1
 (a DG1 field, because FFCx 0.11 cannot compile ``ufl.CellCoordinate`` here) and

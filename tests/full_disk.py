@@ -13,6 +13,8 @@ argv: mount point, tmpfs size ("128k"), "fill" or "nofill", then the command to 
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -43,16 +45,27 @@ def main() -> None:
     (out / "summary.json").write_text(EARLIER)
     command = [c.replace("{out}", str(out)) for c in command]
     t0 = time.monotonic()
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # a session of its own, so that a hang is ended with every process of it (mpirun's ranks)
+    proc = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
     filled = 0
     if mode == "fill":  # once the run is stepping (its staged rod.xdmf exists)
         while not list(out.glob(".fenics-rods-partial-*/rod.xdmf")) and proc.poll() is None:
             time.sleep(0.01)
         time.sleep(0.2)
         filled = fill(disk)
-    stdout, stderr = proc.communicate(timeout=240)
+    try:
+        stdout, stderr = proc.communicate(timeout=240)
+        status = proc.returncode
+    except subprocess.TimeoutExpired:
+        # a hang (measured once under MPI: the disk filled during an HDF5 flush, one rank left
+        # waiting in a barrier, the other in a broadcast); ended here, not left to spin on
+        os.killpg(proc.pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate()
+        status, stderr = "hung", f"hung for 240 s and was killed\n{stderr}"
     report = {
-        "status": proc.returncode,
+        "status": status,
         "stdout": stdout,
         "stderr": stderr,
         "seconds": time.monotonic() - t0,

@@ -195,8 +195,8 @@ def test_frame_coordinates_give_the_discrete_equations_written_through_T(planar)
 
 
 def _through_t_everywhere(model, v, du):
-    """The mixed model's internal residual and Jacobian written through T on every cell (the
-    formulation before the cell split)."""
+    """The mixed model's internal residual and Jacobian, and the loads' work, written through
+    T on every cell (the formulation before the cell split)."""
     from fenics_rods.forms import mixed, mixed_pointwise
 
     def vary(e):
@@ -206,8 +206,9 @@ def _through_t_everywhere(model, v, du):
         return ufl.derivative(e, model.u, du)
 
     line = model.line
+    args = mixed.Arguments.of(line, model.nodes)
     residual, tangent = mixed_pointwise.internal_forms(
-        mixed.Arguments.of(line, model.nodes),
+        args,
         line,
         (line.xi, line.h),
         model.ref_strain,
@@ -220,18 +221,24 @@ def _through_t_everywhere(model, v, du):
         torque=model.torque_coefficient(),
     )
     gauge = vary(model.energy_parts["gauge"])
-    return residual + gauge, tangent + increment(gauge)
+    # the torques' work q int tau_z . z[v] dS (models.mixed_loads)
+    external = model._plain_work
+    if model.torque_coefficient() is not None:
+        tau_z = mixed_pointwise.twist_gradient(args, line.xi, line.h, model.seam)
+        torque = model.torque_coefficient() * ufl.dot(tau_z, vary(args.vector()))
+        external = external + torque * line.jacobian * model.dx()
+    return residual + gauge, tangent + increment(gauge), external
 
 
 @pytest.mark.parametrize("clamp", ["turned", "arc"])
 def test_mixed_frame_coordinates_give_the_discrete_equations_written_through_T(clamp):
-    """The mixed model's stored energy is written in the global coordinates' Hermite
-    interpolant of the nodal values away from a clamp that turns T (elements.frame_line)
-    and through T at one: its residual and Jacobian equal those through T on every cell, at a
-    bent, stretched and twisted state with turned carriers, on a graded mesh of alternating
-    orientation, with a torque (its linearisation is in the Hessian). The arc's clamp is
-    along Q's first column, so it needs no kernel through T (one cell part), and its curved
-    reference exercises the reference strains."""
+    """The mixed model's stored energy and torque work are written in the global coordinates'
+    Hermite interpolant of the nodal values away from a clamp that turns T
+    (elements.frame_line) and through T at one: its residual, Jacobian and loads' work equal
+    those through T on every cell, at a bent, stretched and twisted state with turned
+    carriers, on a graded mesh of alternating orientation, with a torque (its linearisation is
+    in the Hessian). The arc's clamp is along Q's first column, so it needs no kernel through T
+    (one cell part), and its curved reference exercises the reference strains."""
     loads = [{"type": "torque", "end": "end", "value": 0.8}]
     if clamp == "arc":
         from fenics_rods.scene.examples import bathe_bolourchi
@@ -259,7 +266,7 @@ def test_mixed_frame_coordinates_give_the_discrete_equations_written_through_T(c
     values[:, lay.twist_rate] += rng.normal(size=s.size) / scale
     model.u.x.scatter_forward()
     v, du = ufl.TestFunction(model.space), ufl.TrialFunction(model.space)
-    ours = (model.internal_residual, model.jacobian_forms[0])
+    ours = (model.internal_residual, model.jacobian_forms[0], model.external_work)
     for a, b in zip(ours, _through_t_everywhere(model, v, du), strict=True):
         a, b = _assembled(a, model.jit_options), _assembled(b, model.jit_options)
         assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()

@@ -95,12 +95,14 @@ def _derivatives_through_directors(
     density = density_of(strain)
     g_x = ufl.diff(density, x)
     g_h = g_x if hessian_extra is None else ufl.diff(density + hessian_extra(strain), x)
-    h_x = symmetric(ufl.diff(g_h, x))
+    h_x = ufl.diff(g_h, x)
     jac = ufl.diff(x_of_z, z)
     curv = ufl.diff(jac, z)
     i, j, k, m = ufl.indices(4)
     gradient = ufl.as_vector(jac[k, i] * g_x[k], i)
     hessian = ufl.as_matrix(jac[k, i] * h_x[k, m] * jac[m, j] + g_h[k] * curv[k, i, j], (i, j))
+    # from its upper triangle (forms.pointwise.symmetric); h_x rebuilt so as well only added
+    # compile time (docs/NOTES.md)
     return density, gradient, symmetric(hessian)
 
 

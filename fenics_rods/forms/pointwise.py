@@ -13,8 +13,8 @@ def symmetric(matrix: Expr) -> Expr:
     """A symmetric n x n matrix rebuilt from its upper triangle: entry (j, i) is the very
     expression of entry (i, j) for i < j. ``ufl.diff`` of a gradient gives d(g_i)/dz_j and
     d(g_j)/dz_i as two expressions of one value, and the form compiler, which shares equal
-    subexpressions only, computed both (the mixed Jacobian's kernel at 256 elements: 18.5 ->
-    14.4 ms per assembly, its C 1.62 -> 1.20 MB; docs/NOTES.md)."""
+    subexpressions only, computed both (the mixed stored energy's Jacobian at 256 elements:
+    21.5 -> 16.6 ms per assembly, its cold compile 7.1-7.7 -> 6.4 s; docs/NOTES.md)."""
     n = matrix.ufl_shape[0]
     return ufl.as_matrix([[matrix[min(i, j), max(i, j)] for j in range(n)] for i in range(n)])
 

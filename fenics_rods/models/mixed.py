@@ -118,8 +118,8 @@ class MixedModel(MixedLoads):
         args = mixed.Arguments.of(self.line, self.nodes)
         self.seam_twist = float(seam_twist)
         seam = self._seam() if self.seam_twist else None
-        #: the frame's pointwise arguments and the seam (the torques' work uses them too)
-        self.frame_args, self.seam = args, seam
+        #: a closed rod's seam (the torques' work uses it too)
+        self.seam = seam
         self.triad = mixed.section_frame(args, self.line.xi, self.line.h, seam)
         self.strain = mixed.strains(args, self.triad)
         # the strains of the discretised stress-free shape (exactly an equilibrium)

@@ -13,6 +13,7 @@ from dolfinx import default_scalar_type, fem
 
 from fenics_rods import elements
 from fenics_rods.forms import loads, mixed, mixed_pointwise
+from fenics_rods.forms.axial import measures
 from fenics_rods.models.base import FORCES, RodModel
 
 
@@ -76,10 +77,15 @@ class MixedLoads(RodModel):
         q = self.torque_coefficient()
         if q is None:
             return work
-        line = self.line
-        tau_z = mixed_pointwise.twist_gradient(self.frame_args, line.xi, line.h, self.seam)
-        z_v = ufl.derivative(self.frame_args.vector(), self.u, v)
-        return work + loads.torque_work(q, ufl.dot(tau_z, z_v)) * self.line.jacobian * self.dx()
+        # on the parts of the cell split, as the stored energy (MixedModel.split_lines)
+        total = work
+        for line, cells in self.split_lines(self.u):
+            args = mixed.Arguments.of(line, self.nodes)
+            tau_z = mixed_pointwise.twist_gradient(args, self.line.xi, self.line.h, self.seam)
+            dx, _ = measures(domain, self.quadrature, cells)
+            work_density = loads.torque_work(q, ufl.dot(tau_z, vary(args.vector())))
+            total = total + work_density * line.jacobian * dx
+        return total
 
     def torque_coefficient(self) -> ufl.core.expr.Expr | None:
         """q of the torques' work int q delta tau dS (None without torques): +-lambda T for a

@@ -22,29 +22,35 @@ MAX_STEP_TURN = 0.75 * np.pi
 
 
 class CellValues:
-    """Cell averages of UFL expressions on a model's mesh (owned cells), compiled once."""
+    """Cell averages of UFL expressions on a model's mesh (owned cells), compiled once.
+
+    One form on a blocked DG0 space, a component per expression and one for the cell's length
+    (each with its own quadrature degree): one kernel to compile and one assembly per check,
+    not one of each per expression (measured: ~0.2 s of cold JIT each).
+    """
 
     def __init__(self, model, exprs: dict[str, tuple[ufl.core.expr.Expr, int]]) -> None:
         domain = model.rod.mesh
-        cells = fem.functionspace(domain, ("DG", 0))
+        parts = [(1.0, 2), *exprs.values()]  # component 0: the cell's length
+        cells = fem.functionspace(domain, ("DG", 0, (len(parts),)))
         w = ufl.TestFunction(cells)
-        jit = model.jit_options
-
-        def per_cell(expr: ufl.core.expr.Expr, degree: int) -> fem.Form:
-            return fem.form(expr * w * model.line.jacobian * model.dx(degree), jit_options=jit)
-
+        jac = model.line.jacobian
+        form = sum(expr * w[k] * jac * model.dx(degree) for k, (expr, degree) in enumerate(parts))
+        self.form = fem.form(form, jit_options=model.jit_options)
+        self.names = list(exprs)
         self.owned = cells.dofmap.index_map.size_local
-        self.forms = {name: per_cell(expr, degree) for name, (expr, degree) in exprs.items()}
-        self.size = fem.assemble_vector(per_cell(1.0, 2)).array[: self.owned].copy()
+        self.size = self._assembled()[:, 0].copy()
         self.comm = model.rod.comm
+
+    def _assembled(self) -> np.ndarray:
+        values = fem.assemble_vector(self.form).array
+        return values.reshape(-1, len(self.names) + 1)[: self.owned]
 
     def means(self) -> dict[str, np.ndarray]:
         """name -> the cell means of each expression (owned cells)."""
         size = np.maximum(self.size, 1e-300)
-        return {
-            name: fem.assemble_vector(form).array[: self.owned] / size
-            for name, form in self.forms.items()
-        }
+        values = self._assembled()
+        return {name: values[:, k + 1] / size for k, name in enumerate(self.names)}
 
     def largest(self, values: np.ndarray) -> float:
         return float(self.comm.allreduce(float(np.max(values, initial=0.0)), op=MPI.MAX))
@@ -63,6 +69,9 @@ class ResolutionCheck:
     def __init__(self, model) -> None:
         self.model = model
         self.cells: CellValues | None = None
+        #: more cell quantities (name -> (expression, degree)) compiled into the same form,
+        #: before the first check (a section frame's drill angle: :class:`FrameCheck`)
+        self.extra: dict[str, tuple[ufl.core.expr.Expr, int]] = {}
 
     def _compile(self) -> CellValues:
         model, line = self.model, self.model.line
@@ -72,13 +81,16 @@ class ResolutionCheck:
             eps2 = kinematics.axial_strain(line.r_s) ** 2
             exprs["eps2_full"] = (eps2, 8)
             exprs["eps2_reduced"] = (eps2, REDUCED_AXIAL_DEGREE)
-        return CellValues(model, exprs)
+        return CellValues(model, exprs | self.extra)
 
-    def __call__(self) -> str | None:
+    def values(self) -> tuple[CellValues, dict[str, np.ndarray]]:
+        """The compiled cell quantities (compiled on first use) and their current means."""
         if self.cells is None:
             self.cells = self._compile()
-        cells = self.cells
-        values = cells.means()
+        return self.cells, self.cells.means()
+
+    def __call__(self) -> str | None:
+        cells, values = self.values()
         # the mean curvature times the cell length is the tangent's turn in the cell
         turning = cells.largest(values["turning"] * cells.size)
         if turning > np.pi:
@@ -111,8 +123,9 @@ class FrameCheck:
     """
 
     def __init__(self, model, drill: ufl.core.expr.Expr, frames) -> None:
-        self.model, self.drill, self.frames = model, drill, frames
-        self.cells: CellValues | None = None
+        self.model, self.frames = model, frames
+        # one form with the centreline's checks (one kernel to compile)
+        model.resolution.extra["drill"] = (abs(drill), 0)
         self.accepted: np.ndarray | None = None
 
     def accept(self) -> None:
@@ -128,9 +141,8 @@ class FrameCheck:
         return float(comm.allreduce(float(np.max(angle, initial=0.0)), op=MPI.MAX))
 
     def __call__(self) -> str | None:
-        if self.cells is None:
-            self.cells = CellValues(self.model, {"drill": (abs(self.drill), 0)})
-        worst = self.cells.largest(self.cells.means()["drill"])
+        cells, values = self.model.resolution.values()
+        worst = cells.largest(values["drill"])
         if worst > MAX_CELL_DRILL:
             return (
                 f"a cell's section turns by {worst:.2f} rad relative to its neighbour (more than "
