@@ -86,23 +86,27 @@ class EndSupport:
         rotation)."""
         return (
             not np.array_equal(self.start_position, self.goal_position)
-            or not np.array_equal(self.start_direction, self.goal_direction)
+            or self.turns
             or self.goal_twist != 0.0
-            or (self.rotation is not None and bool(np.any(self.rotation)))
         )
 
-    def keeps_basis(self, frame: np.ndarray, normal: np.ndarray | None) -> bool:
-        """Whether this support leaves the nodal slope basis T at Q's completion at every
-        load factor: a pin, or a clamp along Q's first column that does not turn (then the
-        frame-coordinate kernels hold on its cells too: models.measures.CellSplit)."""
-        if self.type != "clamped":
-            return True
-        turns = not np.array_equal(self.start_direction, self.goal_direction) or (
+    @property
+    def turns(self) -> bool:
+        """Whether the load factor turns the prescribed direction (a target direction or a
+        rotation)."""
+        return not np.array_equal(self.start_direction, self.goal_direction) or (
             self.rotation is not None and bool(np.any(self.rotation))
         )
-        completed = clamp_basis(frame[:, 0], frame, normal)
-        start = clamp_basis(self.start_direction, frame, normal)
-        return not turns and bool(np.abs(start - completed).max() <= 1e-14)
+
+    def keeps_basis(self, completed: np.ndarray, normal: np.ndarray | None) -> bool:
+        """Whether this support leaves the nodal slope basis T at Q's completion
+        (``completed``, 3 x 3) at every load factor: a pin, or a clamp along Q's first column
+        that does not turn (then the frame-coordinate kernels hold on its cells too:
+        models.measures.CellSplit)."""
+        if self.type != "clamped":
+            return True
+        start = clamp_basis(self.start_direction, completed, normal)
+        return not self.turns and bool(np.abs(start - completed).max() <= 1e-14)
 
     @property
     def turn_rate(self) -> float:

@@ -30,7 +30,8 @@ _START = _Point("start")
 
 
 class MixedLoads(RodModel):
-    """The mixed model's loads (module docstring)."""
+    """The mixed model's loads (module docstring). The base of MixedModel only: its forms use
+    the model's nodal frames (``nodes``), ``seam`` and cell split (``split_lines``)."""
 
     # -- loads ------------------------------------------------------------------------------
     def external_work_form(self, v: ufl.Argument) -> ufl.Form:
